@@ -33,6 +33,8 @@ NavResult<ModeRun> run_mode(const RecordedWalk& walk, CalibratorOptions o, std::
   cal->finish();
   cal->take_events(run.events);
   run.result = cal->result();
+  run.samples = cal->samples();
+  run.initial_model = initial_model(o);
 
   ModelTimeline timeline(initial_model(o));
   for (const CalibrationEvent& e : run.events) {

@@ -30,6 +30,11 @@ struct ModeRun {
   std::vector<CalibrationEvent> events;
   std::optional<ManualCalibration> manual;
   pocket::Track track;
+  // Every paired stride (Δθ, foot stride length) with its exclusion, as the calibrator
+  // saw it: the points of the paper's Fig. 5/6 scatter.
+  std::vector<CalibrationSample> samples;
+  // The model in force before the first stride (the start of the offset convergence).
+  pocket::StepModel initial_model;
 };
 
 // options.mode selects the mode; for manual, known_distance_m is needed (the walk's
