@@ -40,5 +40,16 @@ target_sources(stepcal_app_lib PRIVATE
   src/input/imu_file.cpp)
 target_link_libraries(stepcal_app_lib PUBLIC stepcal::nav_calibration stepcal::nav_eval)
 
+# Live recording and navigation (record, navigate) and their reusable pieces in live/.
+target_sources(stepcal_app_lib PRIVATE
+  src/commands/navigate.cpp
+  src/commands/record.cpp
+  src/live/frame_chunker.cpp
+  src/live/live_navigator.cpp
+  src/live/live_runner.cpp
+  src/live/packet_sample.cpp
+  src/live/status_line.cpp
+  src/live/walk_writer.cpp)
+
 add_executable(stepcal src/main.cpp)
 target_link_libraries(stepcal PRIVATE stepcal_app_lib stepcal_options)

@@ -16,6 +16,8 @@
 #include "commands/profiles.hpp"
 #include "commands/users.hpp"
 #include "commands/walks.hpp"
+#include "commands/record.hpp"
+#include "commands/navigate.hpp"
 #include "exit_codes.hpp"
 
 int main(int argc, char** argv) {
@@ -47,6 +49,10 @@ int main(int argc, char** argv) {
   add_foot_command(app, foot);
   PocketCliOptions pocket;
   add_pocket_command(app, pocket);
+  RecordOptions record;
+  add_record_command(app, record);
+  NavigateOptions navigate;
+  add_navigate_command(app, navigate);
 
   try {
     app.parse(argc, argv);
@@ -73,6 +79,8 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("db")) return run_db(db);
     if (app.got_subcommand("foot")) return run_foot(foot);
     if (app.got_subcommand("pocket")) return run_pocket(pocket);
+    if (app.got_subcommand("record")) return run_record(record);
+    if (app.got_subcommand("navigate")) return run_navigate(navigate);
   } catch (const std::exception& e) {
     fmt::print(stderr, "stepcal: {}\n", e.what());
     return kExitFailure;

@@ -18,16 +18,18 @@ namespace stepcal::test {
 
 class SimProcess {
  public:
-  SimProcess(std::vector<std::string> args, int ports) {
+  // `stderr_path`: where the simulator's messages go (its summary: packets sent per device).
+  SimProcess(std::vector<std::string> args, int ports, const std::string& stderr_path = "/dev/null") {
     int out[2];
     REQUIRE(::pipe(out) == 0);
+    const char* err_path = stderr_path.c_str();
     pid_ = ::fork();
     REQUIRE(pid_ >= 0);
     if (pid_ == 0) {
       ::dup2(out[1], STDOUT_FILENO);
       ::close(out[0]);
-      const int devnull = ::open("/dev/null", O_WRONLY);
-      ::dup2(devnull, STDERR_FILENO);
+      const int err = ::open(err_path, O_WRONLY | O_CREAT | O_TRUNC, 0600);
+      ::dup2(err, STDERR_FILENO);
       std::vector<char*> argv;
       argv.push_back(const_cast<char*>("stepcal"));
       argv.push_back(const_cast<char*>("sim"));
@@ -51,10 +53,19 @@ class SimProcess {
     for (std::string line; std::getline(lines, line);) paths.push_back(line);
   }
   ~SimProcess() {
-    ::kill(pid_, SIGINT);
+    if (pid_ > 0) {
+      ::kill(pid_, SIGINT);
+      int status = 0;
+      ::waitpid(pid_, &status, 0);
+    }
+    ::close(out_);
+  }
+  // Waits for the simulator to end on its own (the walk finished); its exit status.
+  int wait_exit() {
     int status = 0;
     ::waitpid(pid_, &status, 0);
-    ::close(out_);
+    pid_ = -1;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   }
   std::vector<std::string> paths;
 

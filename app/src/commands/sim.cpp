@@ -4,12 +4,14 @@
 
 #include <atomic>
 #include <cerrno>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include <fmt/core.h>
@@ -71,6 +73,9 @@ std::vector<SimulatedSensor> make_sensors(const sim::Walk& walk, const SimOption
     s.config.output_configuration =
         sim::SimDeviceConfig::default_output_configuration(static_cast<std::uint16_t>(o.rate_hz));
     s.config.faults.seed = o.seed * 2 + r.stream;
+    if (!o.unplug.empty() && o.unplug.substr(0, o.unplug.find(':')) == r.role) {
+      s.config.faults.disconnect_at_ns = std::llround(std::stod(o.unplug.substr(o.unplug.find(':') + 1)) * 1e9);
+    }
     sensors.push_back(std::move(s));
   }
   return sensors;
@@ -145,6 +150,12 @@ int serve_ptys(std::vector<SimulatedSensor>& sensors, const SimOptions& o) {
     fmt::print(stderr, "{}: {} bytes out, {} in, {} dropped (host not reading)\n", l.name, l.bytes_out, l.bytes_in,
                l.bytes_dropped);
   }
+  for (std::size_t i = 0; i < endpoints.size(); ++i) {
+    // What a recorder should have received (the packets of a bus are counted per device).
+    if (const auto* d = dynamic_cast<const sim::SimDevice*>(endpoints[i].get())) {
+      fmt::print(stderr, "{}: {} MTData2 packets sent\n", sensors[i].role, d->stats().packets_sent);
+    }
+  }
   fmt::print(stderr, "stopped: {} at walk time {:.1f} s\n", sim::stop_reason_name(report->reason),
              static_cast<double>(report->walk_ns) * 1e-9);
   return kExitOk;
@@ -178,6 +189,22 @@ CLI::App* add_sim_command(CLI::App& parent, SimOptions& o) {
   cmd->add_option("--truth", o.truth_dir, "Write the ground truth CSVs into this folder");
   cmd->add_flag("--realtime", o.realtime, "With --pty: run at wall-clock pace (default: as fast as it is read)")
       ->needs(pty);
+  cmd->add_option("--unplug", o.unplug,
+                  "With --pty: unplug one IMU for good S seconds into the walk (it goes silent and its port hangs "
+                  "up), e.g. pocket:20 — to try a recorder's handling of a lost device")
+      ->needs(pty)
+      ->check([](const std::string& v) -> std::string {
+        const auto colon = v.find(':');
+        const std::string role = v.substr(0, colon);
+        if (colon == std::string::npos || (role != "foot" && role != "pocket")) {
+          return "--unplug " + v + ": give ROLE:SECONDS with ROLE foot or pocket, e.g. pocket:20";
+        }
+        try {
+          if (std::stod(v.substr(colon + 1)) >= 0.0) return {};
+        } catch (const std::exception&) {
+        }
+        return "--unplug " + v + ": the seconds must be a number >= 0, e.g. pocket:20";
+      });
   return cmd;
 }
 

@@ -22,6 +22,7 @@ struct SimOptions {
   std::string out_dir;                // write foot.mtb and pocket.mtb here
   std::string truth_dir;              // write the ground truth CSVs here
   bool realtime = false;              // with --pty: pace the walk by the wall clock
+  std::string unplug;                 // "ROLE:S": that IMU goes silent for good S s into the walk
 };
 
 CLI::App* add_sim_command(CLI::App& parent, SimOptions& options);
