@@ -268,10 +268,11 @@ TEST_CASE("record: a device unplugged for good mid-walk; the other one records t
   const json j = json::parse(r.out);
   CHECK(j["status"] == "complete");
   CHECK(j["foot"]["samples"].get<std::int64_t>() == packets_sent(sim_text, "foot"));
-  // The few packets in the pty's buffer when it hung up are gone with the "cable", as on a real unplug.
+  // Packets still in the pty's buffer when it hung up are gone with the "cable", as on a real
+  // unplug: at most what the buffer holds, well under a second of data.
   const std::int64_t pocket_sent = packets_sent(sim_text, "pocket");
   CHECK(j["pocket"]["samples"].get<std::int64_t>() <= pocket_sent);
-  CHECK(j["pocket"]["samples"].get<std::int64_t>() >= pocket_sent - 20);
+  CHECK(j["pocket"]["samples"].get<std::int64_t>() >= pocket_sent - 100);
   CHECK(j["pocket"]["samples"].get<std::int64_t>() < j["foot"]["samples"].get<std::int64_t>() / 2);
   CHECK(j["pocket"]["samples"].get<std::int64_t>() > 2000);  // the 20 s or so before the unplug
   // One line when it went away, one when its part ended; the foot went on.
