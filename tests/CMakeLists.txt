@@ -57,3 +57,7 @@ if(TARGET stepcal::nav_calibration AND TARGET stepcal::nav_eval AND TARGET stepc
   stepcal_add_tests(unit ${CMAKE_CURRENT_SOURCE_DIR}/pocket/test_*.cpp LIBS ${_pocket_libs})
   stepcal_add_tests(nav ${CMAKE_CURRENT_SOURCE_DIR}/pocket_sim/test_*.cpp LIBS ${_pocket_libs})
 endif()
+# The live pieces of the app (app/src/live: chunking of the raw frames, ...).
+if(TARGET stepcal_app_lib)
+  stepcal_add_tests(unit ${CMAKE_CURRENT_SOURCE_DIR}/live/test_*.cpp LIBS stepcal_app_lib)
+endif()
