@@ -40,5 +40,13 @@ target_sources(stepcal_app_lib PRIVATE
   src/input/imu_file.cpp)
 target_link_libraries(stepcal_app_lib PUBLIC stepcal::nav_calibration stepcal::nav_eval)
 
+# What is shown on a terminal only: status line, progress bar, colour (NO_COLOR).
+target_sources(stepcal_app_lib PRIVATE src/ui/terminal.cpp)
+# SVG charts and the evaluation figures.
+target_sources(stepcal_app_lib PRIVATE src/plot/svg_chart.cpp src/plot/evaluation_plots.cpp)
+
+# `stepcal demo`: the main job on simulated hardware, run as ordinary child commands.
+target_sources(stepcal_app_lib PRIVATE src/commands/demo.cpp src/demo/child_process.cpp)
+
 add_executable(stepcal src/main.cpp)
 target_link_libraries(stepcal PRIVATE stepcal_app_lib stepcal_options)

@@ -37,6 +37,8 @@ endif()
 add_subdirectory(fuzz)
 add_subdirectory(udev)
 add_subdirectory(cli)
+# Units of the app that need no process: terminal output, formats, conversions.
+stepcal_add_tests(unit ${CMAKE_CURRENT_SOURCE_DIR}/app/test_*.cpp LIBS stepcal_app_lib)
 if(TARGET stepcal::device AND TARGET stepcal::sim)
   stepcal_add_tests(unit ${CMAKE_CURRENT_SOURCE_DIR}/device/test_*.cpp LIBS stepcal::device stepcal::sim)
   stepcal_add_tests(hil ${CMAKE_CURRENT_SOURCE_DIR}/hil/test_*.cpp LIBS stepcal::device stepcal::sim)

@@ -6,6 +6,7 @@
 #include <fmt/core.h>
 
 #include "commands/decode.hpp"
+#include "commands/demo.hpp"
 #include "commands/devices.hpp"
 #include "commands/foot.hpp"
 #include "commands/pocket.hpp"
@@ -47,6 +48,8 @@ int main(int argc, char** argv) {
   add_foot_command(app, foot);
   PocketCliOptions pocket;
   add_pocket_command(app, pocket);
+  DemoOptions demo;
+  add_demo_command(app, demo);
 
   try {
     app.parse(argc, argv);
@@ -73,6 +76,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("db")) return run_db(db);
     if (app.got_subcommand("foot")) return run_foot(foot);
     if (app.got_subcommand("pocket")) return run_pocket(pocket);
+    if (app.got_subcommand("demo")) return run_demo(demo);
   } catch (const std::exception& e) {
     fmt::print(stderr, "stepcal: {}\n", e.what());
     return kExitFailure;

@@ -23,6 +23,12 @@ CLI::App* add_db_command(CLI::App& parent, DbOptions& o) {
   backup->add_flag("--force", o.force, "Replace PATH if it exists");
   backup->callback([&o] { o.action = A::backup; });
   for (auto* c : {info, check, backup}) add_db_option(c, o.db);
+  db->footer(
+      "Examples:\n"
+      "  stepcal db info                 # where the database is and what it holds\n"
+      "  stepcal db check                # integrity, references, CRC of every raw chunk\n"
+      "  stepcal db backup copy.db       # also while recording\n"
+      "  STEPCAL_DB=lab.db stepcal users list   # another database (or --db PATH)");
   return db;
 }
 

@@ -21,6 +21,11 @@ CLI::App* add_decode_command(CLI::App& parent, DecodeOptions& o) {
       "decode", "Print every Xbus message in raw captures (.mtb files or any byte log); '-' reads stdin");
   cmd->add_option("FILE", o.files, "Raw Xbus capture(s)")->required();
   cmd->add_flag("--json", o.json, "One JSON object per line (fields in SI units) instead of a table");
+  cmd->footer(
+      "Examples:\n"
+      "  stepcal decode walk.mtb                  # one line per message, summary on stderr\n"
+      "  stepcal decode --json walk.mtb | head -1 # the same as JSON lines, SI units\n"
+      "  cat capture.bin | stepcal decode -       # from a pipe");
   return cmd;
 }
 

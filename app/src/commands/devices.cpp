@@ -32,6 +32,11 @@ CLI::App* add_devices_command(CLI::App& parent, DevicesOptions& o) {
       });
   cmd->add_option("--timeout", o.timeout_s, "Seconds each probe may take")->capture_default_str()->check(
       CLI::Range(0.5, 120.0));
+  cmd->footer(
+      "Examples:\n"
+      "  stepcal devices                          # ports and Xsens USB devices, and access rights\n"
+      "  stepcal devices --probe                  # ask each one for its id, product code and firmware\n"
+      "  stepcal devices --port /dev/ttyUSB0 --json");
   return cmd;
 }
 

@@ -57,6 +57,11 @@ CLI::App* add_foot_command(CLI::App& parent, FootOptions& o) {
   cmd->add_flag("--smooth", o.smooth, "Smooth the trajectory (--out) forward-backward over each stride")
       ->needs(out);  // the smoother only changes the written trajectory
   cmd->add_flag("--print-options", o.print_options, "Print every parameter of the foot INS (with units) to stderr");
+  cmd->footer(
+      "Examples:\n"
+      "  stepcal foot foot.mtb                          # strides, distance, loop closure\n"
+      "  stepcal foot walk.csv --acc-unit g --gyr-unit dps --out track.csv\n"
+      "  stepcal foot foot.mtb --json --print-options");
   return cmd;
 }
 

@@ -10,6 +10,7 @@
 #include <fmt/core.h>
 
 #include "exit_codes.hpp"
+#include "ui/terminal.hpp"
 #include "stepcal/nav/gravity.hpp"
 #include "stepcal/nav/rotation.hpp"
 #include "stepcal/storage/users.hpp"
@@ -34,6 +35,10 @@ CLI::App* add_import_command(CLI::App& parent, ImportOptions& o) {
   cmd->add_option("--rate", o.rate_hz, "Sample rate [Hz] of CSV files without a time column")
       ->check(CLI::Range(1.0, 10000.0));
   add_db_option(cmd, o.db);
+  cmd->footer(
+      "Examples:\n"
+      "  stepcal import --user alice --foot foot.mtb --pocket pocket.mtb --notes \"office loop\"\n"
+      "  stepcal import --user alice --pocket thigh.csv --columns t,ax,ay,az,gx,gy,gz --gyr-unit dps");
   return cmd;
 }
 
@@ -109,6 +114,9 @@ int run_import(const ImportOptions& o) {
   if (!rec) return fail(kCmd, rec.error());
   // Chunks of both roles in device-time order, as a live recording would interleave them.
   std::vector<std::size_t> next(inputs.size(), 0);
+  std::uint64_t total_chunks = 0;
+  for (const auto& in : inputs) total_chunks += in.layout.chunks.size();
+  ui::ProgressBar progress("storing chunks", total_chunks);
   for (;;) {
     std::optional<std::size_t> pick;
     for (std::size_t i = 0; i < inputs.size(); ++i) {
@@ -123,8 +131,13 @@ int run_import(const ImportOptions& o) {
     const storage::ChunkData data{c.first_device_ns, c.last_device_ns, c.samples, c.lost_samples,
                                   std::span(in.bytes).subspan(c.offset, c.size)};
     // On failure the recorder's destructor marks the walk interrupted: what is stored stays.
-    if (auto r = rec->append(in.role, data); !r) return fail(kCmd, r.error());
+    if (auto r = rec->append(in.role, data); !r) {
+      progress.finish();
+      return fail(kCmd, r.error());
+    }
+    progress.advance();
   }
+  progress.finish();
   auto done = rec->finish();
   if (!done) return fail(kCmd, done.error());
   for (const auto& in : inputs) {

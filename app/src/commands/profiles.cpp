@@ -15,6 +15,10 @@ CLI::App* add_profiles_command(CLI::App& parent, ProfilesOptions& o) {
   cmd->add_option("USER", o.user, "The user's name")->required();
   cmd->add_flag("--json", o.json, "A JSON object instead of a table");
   add_db_option(cmd, o.db);
+  cmd->footer(
+      "Examples:\n"
+      "  stepcal profiles alice          # every calibration of alice, newest first\n"
+      "  stepcal profiles alice --json");
   return cmd;
 }
 

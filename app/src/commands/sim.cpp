@@ -178,6 +178,11 @@ CLI::App* add_sim_command(CLI::App& parent, SimOptions& o) {
   cmd->add_option("--truth", o.truth_dir, "Write the ground truth CSVs into this folder");
   cmd->add_flag("--realtime", o.realtime, "With --pty: run at wall-clock pace (default: as fast as it is read)")
       ->needs(pty);
+  cmd->footer(
+      "Examples:\n"
+      "  stepcal sim --route calibration --user 1 --out walk/ --truth walk/   # foot.mtb, pocket.mtb, ground truth\n"
+      "  stepcal sim --route building --user 2 --pty     # prints two ports (foot, pocket); Ctrl-C stops\n"
+      "  stepcal sim --route corridor --slope 0.03 --offset 0.1 --seed 5 --out w/");
   return cmd;
 }
 

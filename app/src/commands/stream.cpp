@@ -110,6 +110,10 @@ CLI::App* add_stream_command(CLI::App& parent, StreamOptions& o) {
   cmd->add_option("--duration", o.duration_s, "Seconds of data (device clock), then stop; default: until Ctrl-C")
       ->check(CLI::PositiveNumber);
   cmd->add_flag("--json", o.json, "One JSON object per sample instead of a table");
+  cmd->footer(
+      "Examples:\n"
+      "  stepcal stream --port /dev/ttyUSB0 --duration 5\n"
+      "  stepcal stream --port /dev/ttyUSB0 --rate 200 --json > samples.jsonl   # Ctrl-C stops");
   return cmd;
 }
 

@@ -37,6 +37,12 @@ CLI::App* add_users_command(CLI::App& parent, UsersOptions& o) {
   remove->callback([&o] { o.action = A::remove; });
 
   for (auto* c : {add, list, show, remove}) add_db_option(c, o.db);
+  users->footer(
+      "Examples:\n"
+      "  stepcal users add alice --height 1.72\n"
+      "  stepcal users list\n"
+      "  stepcal users show alice --json\n"
+      "  stepcal users remove alice --force   # also her walks and profiles");
   return users;
 }
 

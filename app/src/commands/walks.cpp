@@ -47,6 +47,12 @@ CLI::App* add_walks_command(CLI::App& parent, WalksOptions& o) {
   remove->callback([&o] { o.action = A::remove; });
 
   for (auto* c : {list, show, exp, remove}) add_db_option(c, o.db);
+  walks->footer(
+      "Examples:\n"
+      "  stepcal walks list --user alice\n"
+      "  stepcal walks show 12 --json\n"
+      "  stepcal walks export 12 out/    # foot.mtb, pocket.mtb, walk.json\n"
+      "  stepcal walks remove 12");
   return walks;
 }
 
