@@ -105,7 +105,7 @@ TEST_CASE("non-finite values leave gaps, never NaN in the document") {
   CHECK(count(svg, " M") + (svg.find("d=\"M") != std::string::npos ? 1 : 0) == 2);
 }
 
-TEST_CASE("evaluation figures of a small run: all four, with the data they need") {
+TEST_CASE("evaluation figures of a small run: all five, with the data they need") {
   namespace cal = nav::calibration;
   app::PocketRun run;
   run.pocket_summary.first_ns = 0;
@@ -151,21 +151,25 @@ TEST_CASE("evaluation figures of a small run: all four, with the data they need"
     run.modes.push_back(std::move(rep));
   }
   const auto figs = evaluation_figures(run, "walk 1");
-  REQUIRE(figs.size() == 4);
+  REQUIRE(figs.size() == 5);
   CHECK(figs[0].file == "trajectory.svg");
-  CHECK(figs[1].file == "step_length_fit.svg");
-  CHECK(figs[2].file == "offset_convergence.svg");
-  CHECK(figs[3].file == "cdf_e_d.svg");
+  CHECK(figs[1].file == "height.svg");
+  CHECK(figs[2].file == "step_length_fit.svg");
+  CHECK(figs[3].file == "offset_convergence.svg");
+  CHECK(figs[4].file == "cdf_e_d.svg");
   // The trajectory is turned onto the truth: the offset track ends near C (10, 10).
   const Series& track = figs[0].chart.series[0];
   CHECK(track.x.back() == doctest::Approx(10.0).epsilon(0.05));
   CHECK(track.y.back() == doctest::Approx(10.1).epsilon(0.05));
+  // Height: two tracks and the points at their stops.
+  CHECK(figs[1].chart.series.size() == 3);
+  CHECK(figs[1].chart.series[2].x.size() == 3);
   // Scatter: 19 used, 1 excluded; two model lines.
-  CHECK(figs[1].chart.series.size() == 4);
+  CHECK(figs[2].chart.series.size() == 4);
   // Offset over time: only the offset mode, plus the convergence marker and the full reference.
-  CHECK(figs[2].chart.series.size() == 3);
-  CHECK(figs[2].chart.series[0].kind == SeriesKind::step);
+  CHECK(figs[3].chart.series.size() == 3);
+  CHECK(figs[3].chart.series[0].kind == SeriesKind::step);
   // One CDF per mode with metrics.
-  CHECK(figs[3].chart.series.size() == 2);
+  CHECK(figs[4].chart.series.size() == 2);
   for (const auto& f : figs) CHECK(render_svg(f.chart).find("</svg>") != std::string::npos);
 }

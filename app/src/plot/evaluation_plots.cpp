@@ -74,10 +74,30 @@ std::optional<Figure> trajectory(const PocketRun& run, const std::string& prefix
     gt.kind = SeriesKind::markers;
     gt.color = "#000000";
     gt.marker_radius_px = 4.0;
-    for (const auto& p : run.points) {
+    // Points above each other (the same spot on several floors) share one label, or the
+    // names would be printed on top of each other.
+    constexpr double kSameSpotM = 1.0;
+    std::vector<int> cluster(run.points.size(), -1);
+    for (std::size_t i = 0; i < run.points.size(); ++i) {
+      const auto& p = run.points[i];
       gt.x.push_back(p.p_n.x());
       gt.y.push_back(p.p_n.y());
-      gt.point_labels.push_back(p.id);
+      std::size_t first = i;
+      for (std::size_t j = 0; j < i; ++j) {
+        if ((run.points[j].p_n - p.p_n).head<2>().norm() < kSameSpotM) {
+          first = static_cast<std::size_t>(cluster[j]);
+          break;
+        }
+      }
+      cluster[i] = static_cast<int>(first);
+      gt.point_labels.push_back(first == i ? p.id : std::string());
+    }
+    for (std::size_t i = 0; i < run.points.size(); ++i) {
+      std::size_t n = 0;
+      for (std::size_t j = i; j < run.points.size(); ++j) {
+        if (cluster[j] == static_cast<int>(i)) ++n;
+      }
+      if (n > 1) gt.point_labels[i] = fmt::format("{} +{}", run.points[i].id, n - 1);
     }
     c.series.push_back(std::move(gt));
   }
@@ -85,6 +105,48 @@ std::optional<Figure> trajectory(const PocketRun& run, const std::string& prefix
                      "the metrics."
                    : "The pocket INS's own frame (no ground truth given).";
   return Figure{"trajectory.svg", std::move(c)};
+}
+
+std::optional<Figure> height(const PocketRun& run, const std::string& prefix) {
+  Chart c;
+  c.title = prefixed(prefix, "height over time");
+  c.x.label = "time since the start [s]";
+  c.y.label = "up [m]";
+  c.legend = Chart::LegendAt::top_left;
+  const std::int64_t t0 = run.pocket_summary.first_ns;
+  const bool aligned = run.match && !run.match->matches.empty() && !run.points.empty();
+  for (const ModeReport& m : run.modes) {
+    if (!m.run || m.run->track.points().empty()) continue;
+    // Heights relative to the first point, as e_h takes them.
+    double shift = 0.0;
+    if (aligned) {
+      const auto& first = run.match->matches.front();
+      shift = run.points[first.point].p_n.z() - m.run->track.at(first.t_ns).z();
+    }
+    Series s;
+    s.label = name(m.mode);
+    s.kind = SeriesKind::step;
+    s.color = mode_colour(m.mode);
+    for (const auto& p : m.run->track.points()) {
+      s.x.push_back(seconds_since(p.t_ns, t0));
+      s.y.push_back(p.p_n.z() + shift);
+    }
+    c.series.push_back(std::move(s));
+  }
+  if (c.series.empty()) return std::nullopt;
+  if (aligned) {
+    Series gt;
+    gt.label = "ground-truth points";
+    gt.kind = SeriesKind::markers;
+    gt.color = "#000000";
+    gt.marker_radius_px = 4.0;
+    for (const auto& mt : run.match->matches) {
+      gt.x.push_back(seconds_since(mt.t_ns, t0));
+      gt.y.push_back(run.points[mt.point].p_n.z());
+    }
+    c.series.push_back(std::move(gt));
+  }
+  return Figure{"height.svg", std::move(c)};
 }
 
 std::optional<Figure> step_length_fit(const PocketRun& run, const std::string& prefix) {
@@ -229,7 +291,7 @@ std::optional<Figure> cdf_e_d(const PocketRun& run, const std::string& prefix) {
 
 std::vector<Figure> evaluation_figures(const PocketRun& run, const std::string& title_prefix) {
   std::vector<Figure> out;
-  for (auto f : {trajectory(run, title_prefix), step_length_fit(run, title_prefix),
+  for (auto f : {trajectory(run, title_prefix), height(run, title_prefix), step_length_fit(run, title_prefix),
                  offset_convergence(run, title_prefix), cdf_e_d(run, title_prefix)}) {
     if (f) out.push_back(std::move(*f));
   }

@@ -3,6 +3,7 @@
 //   trajectory.svg          top view of each mode's track with the ground-truth points
 //                           (Fig. 12); with points, each track is turned and shifted onto
 //                           the first point the way the metrics align it
+//   height.svg              each mode's height over time with the points' true heights
 //   step_length_fit.svg     Δθ against the foot INS's stride length, with each mode's
 //                           line s = a·Δθ + b (Fig. 5/6)
 //   offset_convergence.svg  the offset b in use over time for offset and hybrid (Fig. 2)
