@@ -6,6 +6,7 @@
 #include <fmt/core.h>
 
 #include "commands/decode.hpp"
+#include "commands/demo.hpp"
 #include "commands/devices.hpp"
 #include "commands/foot.hpp"
 #include "commands/pocket.hpp"
@@ -53,6 +54,8 @@ int main(int argc, char** argv) {
   add_record_command(app, record);
   NavigateOptions navigate;
   add_navigate_command(app, navigate);
+  DemoOptions demo;
+  add_demo_command(app, demo);
 
   try {
     app.parse(argc, argv);
@@ -81,6 +84,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("pocket")) return run_pocket(pocket);
     if (app.got_subcommand("record")) return run_record(record);
     if (app.got_subcommand("navigate")) return run_navigate(navigate);
+    if (app.got_subcommand("demo")) return run_demo(demo);
   } catch (const std::exception& e) {
     fmt::print(stderr, "stepcal: {}\n", e.what());
     return kExitFailure;

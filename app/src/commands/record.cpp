@@ -12,11 +12,11 @@
 #include "input/gt_points_csv.hpp"
 #include "live/live_runner.hpp"
 #include "live/packet_sample.hpp"
-#include "live/status_line.hpp"
 #include "live/walk_writer.hpp"
 #include "stepcal/storage/profiles.hpp"
 #include "stepcal/storage/users.hpp"
 #include "storage_cli/storage_cli.hpp"
+#include "ui/terminal.hpp"
 
 namespace stepcal::app {
 
@@ -31,18 +31,19 @@ constexpr const char* kRoleNames[] = {"foot", "pocket"};
 constexpr auto kPlainProgressEvery = std::chrono::seconds(30);
 
 std::string calibration_text(const LiveNavStatus& st) {
-  if (st.converged) return fmt::format("b {:.3f} m converged", st.model.offset_m);
-  if (st.offset.n < 2 || !std::isfinite(st.offset.se_m)) return fmt::format("b {:.3f} m (waiting for strides)", st.model.offset_m);
-  return fmt::format("b {:.3f} m, SE {:.3f} m (n {})", st.offset.offset_m, st.offset.se_m, st.offset.n);
+  if (st.converged) return fmt::format("b {:.3f} converged", st.model.offset_m);
+  if (st.offset.n < 2 || !std::isfinite(st.offset.se_m)) return fmt::format("b {:.3f} (waiting)", st.model.offset_m);
+  return fmt::format("b {:.3f} SE {:.3f} ({})", st.offset.offset_m, st.offset.se_m, st.offset.n);
 }
 
+// Kept under the status line's 100 columns: "1:23 foot 8300 pocket 8300 lost 0/0 | 52 strides |
+// foot 71.3 m, pocket 70.8 m | offset b -0.612 SE 0.008 (45)".
 std::string status_text(double elapsed_s, const LiveWalkWriter& w, const LiveNavStatus& st) {
   const auto& f = w.stats(kFoot);
   const auto& p = w.stats(kPocket);
-  return fmt::format("rec {}:{:02d}  foot {} ({} lost)  pocket {} ({} lost)  strides {}  foot INS {:.1f} m  "
-                     "pocket INS {:.1f} m  {} {}",
-                     static_cast<int>(elapsed_s) / 60, static_cast<int>(elapsed_s) % 60, f.samples, f.lost_samples,
-                     p.samples, p.lost_samples, st.foot_strides, st.foot_distance_m, st.pocket_distance_m,
+  return fmt::format("{}:{:02d} foot {} pocket {} lost {}/{} | {} strides | foot {:.1f} m, pocket {:.1f} m | {} {}",
+                     static_cast<int>(elapsed_s) / 60, static_cast<int>(elapsed_s) % 60, f.samples, p.samples,
+                     f.lost_samples, p.lost_samples, st.foot_strides, st.foot_distance_m, st.pocket_distance_m,
                      cal::mode_name(st.mode), calibration_text(st));
 }
 
@@ -127,7 +128,7 @@ RecordOutcome record_walk(const RecordOptions& o, const RecordHooks& hooks) {
   } else {
     nopt.calibration.mode = cal::Mode::offset;
   }
-  LiveStatusLine status;
+  ui::StatusLine status;  // only on a terminal, at most 4 redraws/s
   auto say = [&](const std::string& line) { status.message(fmt::format("stepcal {}: {}", kCmd, line)); };
   auto nav = LiveNavigator::create(nopt, {{}, [&](const cal::CalibrationEvent& e) {
                                             if (const auto* c = std::get_if<cal::OffsetConverged>(&e)) {
@@ -237,7 +238,7 @@ RecordOutcome record_walk(const RecordOptions& o, const RecordHooks& hooks) {
     std::string text = status_text(elapsed_s, writer, st);
     if (hooks.status_text) text += "  " + hooks.status_text(st);
     if (status.enabled()) {
-      status.show(text);
+      status.update(text);
     } else if (writer.started() && now - last_plain >= kPlainProgressEvery) {
       last_plain = now;
       say(text);
@@ -332,8 +333,14 @@ RecordOutcome record_walk(const RecordOptions& o, const RecordHooks& hooks) {
                user->name, format_duration(walk->duration_ns), walk->samples, walk->lost_samples,
                writer.stats(kFoot).samples, writer.stats(kFoot).lost_samples, writer.stats(kPocket).samples,
                writer.stats(kPocket).lost_samples);
-    fmt::print("foot INS: {} strides, {:.1f} m; pocket INS: {} gait cycles, {:.1f} m; {} {}\n", st.foot_strides,
-               st.foot_distance_m, st.pocket_cycles, st.pocket_distance_m, cal::mode_name(st.mode), calibration_text(st));
+    fmt::print("foot INS: {} strides, {:.1f} m; pocket INS: {} gait cycles, {:.1f} m; {} calibration: a = {:.4f} m/deg, "
+               "b = {:.3f} m{}\n",
+               st.foot_strides, st.foot_distance_m, st.pocket_cycles, st.pocket_distance_m, cal::mode_name(st.mode),
+               st.model.slope_m_per_deg, st.model.offset_m,
+               st.converged ? " (converged)"
+               : std::isfinite(st.offset.se_m) && st.offset.n >= 2
+                   ? fmt::format(" (SE {:.3f} m over {} strides, not converged)", st.offset.se_m, st.offset.n)
+                   : " (too few strides to calibrate)");
   }
   std::fflush(stdout);
   const int exit_code = result.end == LiveEnd::interrupted  ? kExitInterrupted

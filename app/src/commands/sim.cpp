@@ -205,6 +205,11 @@ CLI::App* add_sim_command(CLI::App& parent, SimOptions& o) {
         }
         return "--unplug " + v + ": the seconds must be a number >= 0, e.g. pocket:20";
       });
+  cmd->footer(
+      "Examples:\n"
+      "  stepcal sim --route calibration --user 1 --out walk/ --truth walk/   # foot.mtb, pocket.mtb, ground truth\n"
+      "  stepcal sim --route building --user 2 --pty     # prints two ports (foot, pocket); Ctrl-C stops\n"
+      "  stepcal sim --route corridor --slope 0.03 --offset 0.1 --seed 5 --out w/");
   return cmd;
 }
 
