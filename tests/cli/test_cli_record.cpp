@@ -126,9 +126,11 @@ std::int64_t wait_for_samples(const Lab& lab, std::int64_t samples, std::chrono:
 TEST_CASE("record: a whole simulated walk, both roles, nothing lost, exported as decodable .mtb") {
   Lab lab;
   const std::string sim_err = lab.dir + "/sim.err";
-  SimProcess sim({"--route", "corridor", "--user", "2", "--seed", "7", "--pty"}, 2, sim_err);
+  const std::string truth = lab.dir + "/truth";
+  SimProcess sim({"--route", "corridor", "--user", "2", "--seed", "7", "--pty", "--truth", truth}, 2, sim_err);
   auto r = test::run_command(exe() + " record --user anna --foot " + sim.paths.at(0) + " --pocket " + sim.paths.at(1) +
-                             " --reconnect-timeout 1 --json --notes corridor --db " + lab.db);
+                             " --reconnect-timeout 1 --json --notes corridor --gt " + truth + "/gt_points.csv --db " +
+                             lab.db);
   REQUIRE_MESSAGE(r.exit_code == 0, r.err);
   REQUIRE(sim.wait_exit() == 0);
   const std::string sim_text = test::read_text(sim_err);
@@ -145,7 +147,7 @@ TEST_CASE("record: a whole simulated walk, both roles, nothing lost, exported as
   auto walk = storage::find_walk(db, id);
   REQUIRE(walk);
   CHECK(walk->status == storage::WalkStatus::complete);
-  CHECK(walk->notes == "corridor");
+  CHECK(walk->notes == "corridor; ground truth: " + truth + "/gt_points.csv");  // no ground-truth table in storage
   CHECK(walk->foot_device_id == 0x00B42A01U);
   CHECK(walk->pocket_device_id == 0x00B42A02U);
   CHECK(walk->lost_samples == 0);
@@ -298,6 +300,12 @@ TEST_CASE("record: a missing port and an unknown user are one line with the fix"
   auto walks = storage::list_walks(db);
   REQUIRE(walks);
   CHECK(walks->empty());  // nothing stored
+
+  r = test::run_command(exe() + " record --user anna --foot /dev/null --pocket /dev/zero --gt " + lab.dir +
+                        "/missing.csv --db " + lab.db);
+  CHECK(r.exit_code == 3);
+  CHECK(r.err.find("missing.csv") != std::string::npos);
+  CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
 
   r = test::run_command(exe() + " record --user bob --foot /dev/null --pocket /dev/zero --db " + lab.db);
   CHECK(r.exit_code == 1);
