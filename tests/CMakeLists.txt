@@ -59,7 +59,9 @@ if(TARGET stepcal::nav_calibration AND TARGET stepcal::nav_eval AND TARGET stepc
   stepcal_add_tests(unit ${CMAKE_CURRENT_SOURCE_DIR}/pocket/test_*.cpp LIBS ${_pocket_libs})
   stepcal_add_tests(nav ${CMAKE_CURRENT_SOURCE_DIR}/pocket_sim/test_*.cpp LIBS ${_pocket_libs})
 endif()
-# The live pieces of the app (app/src/live: chunking of the raw frames, ...).
+# The live pieces of the app (app/src/live): the frame chunker alone, and the recording
+# path over pseudo-terminals against simulated devices (hil).
 if(TARGET stepcal_app_lib)
-  stepcal_add_tests(unit ${CMAKE_CURRENT_SOURCE_DIR}/live/test_*.cpp LIBS stepcal_app_lib)
+  stepcal_add_tests(unit ${CMAKE_CURRENT_SOURCE_DIR}/live/test_live_frame_*.cpp LIBS stepcal_app_lib)
+  stepcal_add_tests(hil ${CMAKE_CURRENT_SOURCE_DIR}/live/test_live_reconnect.cpp LIBS stepcal_app_lib stepcal::sim)
 endif()
