@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <chrono>
 #include <thread>
 
 #include <algorithm>
@@ -18,6 +19,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "child_process.hpp"
 #include "json_lines.hpp"
 #include "run_command.hpp"
 #include "sim_process.hpp"
@@ -145,6 +147,26 @@ TEST_CASE("navigate: with a stored profile, positions per gait cycle and the rou
     check_track(r.out, route_distance_m(test::read_text(sim_err)), 0.03);
     CHECK(r.err.find("offset converged") != std::string::npos);
   }
+}
+
+TEST_CASE("navigate: Ctrl-C stops the devices and exits 130; nothing is stored") {
+  Lab lab;
+  lab.add_profile(0.0523, -0.7);
+  SimProcess sim({"--route", "corridor", "--user", "2", "--pty", "--realtime"}, 2);
+  test::ChildProcess nav({"navigate", "--user", "anna", "--pocket", sim.paths.at(1), "--foot", sim.paths.at(0), "--json",
+                          "--db", lab.db});
+  // Wait for the devices to be measuring, then a little walking.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (nav.err().find("pocket: device") == std::string::npos && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  nav.signal(SIGINT);
+  CHECK(nav.wait(std::chrono::seconds(20)) == 130);
+  CHECK(nav.err().find("gait cycles") != std::string::npos);  // the final summary
+  auto r = test::run_command(exe() + " walks list --json --db " + lab.db);
+  REQUIRE(r.exit_code == 0);
+  CHECK(json::parse(r.out).empty());
 }
 
 TEST_CASE("navigate: without a calibration it refuses with the fix") {
