@@ -61,7 +61,6 @@ TEST_CASE("live: a device unplugged and replugged mid-walk keeps recording into 
 
   app::LiveWalkWriter writer({{storage::Role::foot, {}}, {storage::Role::pocket, {}}});
   app::LiveRunnerOptions ro;
-  ro.command = "test";
   ro.roles = {{"foot", foot_path}, {"pocket", pocket_path}};
   ro.session = test::quick_options();
   ro.session.baud = 921600;

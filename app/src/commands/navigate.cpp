@@ -124,7 +124,6 @@ int run_navigate(const NavigateOptions& o) {
   if (!nav) return fail(kCmd, kExitFailure, nav.error());
 
   LiveRunnerOptions ro;
-  ro.command = std::string(kCmd);
   ro.roles = {{"pocket", o.pocket}};
   if (nopt.foot) ro.roles.push_back({"foot", o.foot});
   ro.session.rate_hz = static_cast<std::uint16_t>(o.rate_hz);

@@ -149,7 +149,6 @@ RecordOutcome record_walk(const RecordOptions& o, const RecordHooks& hooks) {
   LiveWalkWriter writer({{storage::Role::foot, chunking}, {storage::Role::pocket, chunking}});
 
   LiveRunnerOptions ro;
-  ro.command = std::string(kCmd);
   ro.roles = {{"foot", o.foot}, {"pocket", o.pocket}};
   ro.session.rate_hz = static_cast<std::uint16_t>(o.rate_hz);
   ro.session.status_word = true;  // the clipping flags for the INS

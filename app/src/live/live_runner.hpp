@@ -34,7 +34,6 @@ struct LiveRole {
 };
 
 struct LiveRunnerOptions {
-  std::string command;  // "record", for messages: "stepcal record: ..."
   std::vector<LiveRole> roles;
   device::SessionOptions session;  // reconnect is switched on by the runner
   double duration_s = 0.0;         // 0: until a signal or the devices end
