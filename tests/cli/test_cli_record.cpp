@@ -180,6 +180,12 @@ TEST_CASE("record: a whole simulated walk, both roles, nothing lost, exported as
   const std::string out = lab.dir + "/export";
   auto e = test::run_command(exe() + " walks export " + std::to_string(id) + " " + out + " --db " + lab.db);
   REQUIRE_MESSAGE(e.exit_code == 0, e.err);
+  // Re-processing the stored walk gives what the live foot INS gave (same bytes, same code).
+  auto f = test::run_command(exe() + " foot " + out + "/foot.mtb --json");
+  REQUIRE_MESSAGE(f.exit_code == 0, f.err);
+  const json offline = json::parse(f.out);
+  CHECK(offline["strides"].get<int>() == j["foot_strides"].get<int>());
+  CHECK(offline["distance_m"].get<double>() == doctest::Approx(j["foot_distance_m"].get<double>()).epsilon(1e-4));
   for (const char* role : {"foot", "pocket"}) {
     CAPTURE(role);
     const Decoded d = decode_file(out + "/" + role + ".mtb");
