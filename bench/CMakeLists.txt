@@ -27,3 +27,10 @@ if(TARGET stepcal::nav_calibration AND TARGET stepcal::sim)
   add_executable(bench_pocket bench_pocket.cpp)
   target_link_libraries(bench_pocket PRIVATE stepcal::nav_calibration stepcal::sim fmt::fmt stepcal_options)
 endif()
+
+# The program end to end (import, calibrate, process, evaluate, record) as child processes.
+if(TARGET stepcal)
+  add_executable(bench_end_to_end bench_end_to_end.cpp)
+  target_link_libraries(bench_end_to_end PRIVATE fmt::fmt stepcal_options)
+  add_dependencies(bench_end_to_end stepcal)
+endif()

@@ -8,7 +8,7 @@ mib=${1:-128}
 
 ./scripts/setup-deps.sh
 ./scripts/build.sh build/bench -DCMAKE_BUILD_TYPE=Release -DSTEPCAL_BUILD_TESTS=OFF
-cmake --build build/bench --target bench_xbus_decode bench_sim bench_device_latency bench_storage bench_foot bench_pocket -- --quiet
+cmake --build build/bench --target bench_xbus_decode bench_sim bench_device_latency bench_storage bench_foot bench_pocket bench_end_to_end stepcal -- --quiet
 
 cpu=$(sed -n 's/^model name[[:space:]]*: //p' /proc/cpuinfo | head -1)
 cores=$(nproc)
@@ -20,6 +20,7 @@ device=$(build/bench/bench/bench_device_latency 10)
 storage=$(build/bench/bench/bench_storage)
 foot=$(build/bench/bench/bench_foot 200)
 pocket=$(build/bench/bench/bench_pocket 100)
+end_to_end=$(build/bench/bench/bench_end_to_end build/bench/app/stepcal 4 11)
 
 cat > docs/performance.md <<DOC
 # Performance
@@ -91,5 +92,17 @@ IMU of the \`building\` walk at 100 Hz (target: at least 5 M samples/s). Command
 \`build/bench/bench/bench_pocket 100\`.
 
 ${pocket}
+
+## The program end to end (app)
+
+A whole two-IMU walk through the stepcal program as separate commands, each a child
+process measured by wait4(): wall time, CPU time (user + system), peak resident memory
+(max RSS). "CPU / walk time" is the share of one core the step costs per second of
+walking, so a live recording of the walk at real time costs that share of a core (the
+limit is 100 %). The recording row replays the walk as fast as the simulated devices can
+be read over two pseudo-terminals; the simulator's own cost is listed apart. Command:
+\`build/bench/bench/bench_end_to_end build/bench/app/stepcal 4 11\`.
+
+${end_to_end}
 DOC
 echo "wrote docs/performance.md"
