@@ -133,6 +133,19 @@ LiveNavStatus LiveNavigator::status() const {
   st.converged = r.converged;
   st.foot_refused = s_->foot_refused;
   st.pocket_refused = s_->pocket_refused;
+  st.quality = r.quality;
+  st.fit = r.fit;
+  // The last 10 counted pairs (a few seconds of walking).
+  constexpr int kRecent = 10;
+  double sum = 0.0;
+  int n = 0;
+  const auto& samples = s_->calibrator.samples();
+  for (auto it = samples.rbegin(); it != samples.rend() && n < kRecent; ++it) {
+    if (it->excluded != nav::calibration::Exclusion::none) continue;
+    sum += it->amplitude_deg;
+    ++n;
+  }
+  if (n > 0) st.recent_amplitude_deg = sum / n;
   return st;
 }
 

@@ -48,6 +48,12 @@ struct LiveNavStatus {
   nav::calibration::OffsetStatus offset;
   bool converged = false;
   std::uint64_t foot_refused = 0, pocket_refused = 0;
+  // The paired strides so far as a full calibration would see them (every mode fits the
+  // line too): what the live `calibrate` guides the walker by.
+  nav::calibration::FitQuality quality;
+  std::optional<nav::calibration::LineEstimate> fit;
+  // Mean Δθ of the last few counted strides: how fast the walker goes now.
+  std::optional<double> recent_amplitude_deg;
 };
 
 class LiveNavigator {
