@@ -40,5 +40,28 @@ target_sources(stepcal_app_lib PRIVATE
   src/input/imu_file.cpp)
 target_link_libraries(stepcal_app_lib PUBLIC stepcal::nav_calibration stepcal::nav_eval)
 
+# The analysis of a walk shared by pocket, process, evaluate and calibrate; stored walks
+# as sample sources; the Xbus → sample conversion every reader shares.
+target_sources(stepcal_app_lib PRIVATE
+  src/analysis/walk_analysis.cpp
+  src/input/device_clock.cpp
+  src/input/xbus_samples.cpp)
+
+# The commands on stored walks: process (one or all, trajectory files), evaluate, calibrate.
+target_sources(stepcal_app_lib PRIVATE
+  src/analysis/calibrate_walk.cpp
+  src/analysis/stored_walk_analysis.cpp
+  src/analysis/stored_walk_samples.cpp
+  src/commands/calibrate.cpp
+  src/commands/evaluate.cpp
+  src/commands/process.cpp
+  src/commands/process_all.cpp
+  src/format/stored_walk_report.cpp
+  src/output/atomic_file.cpp
+  src/output/geodetic.cpp
+  src/output/track_files.cpp)
+find_package(Threads REQUIRED)
+target_link_libraries(stepcal_app_lib PUBLIC Threads::Threads)
+
 add_executable(stepcal src/main.cpp)
 target_link_libraries(stepcal PRIVATE stepcal_app_lib stepcal_options)

@@ -16,6 +16,9 @@
 #include "commands/profiles.hpp"
 #include "commands/users.hpp"
 #include "commands/walks.hpp"
+#include "commands/process.hpp"
+#include "commands/evaluate.hpp"
+#include "commands/calibrate.hpp"
 #include "exit_codes.hpp"
 
 int main(int argc, char** argv) {
@@ -47,6 +50,12 @@ int main(int argc, char** argv) {
   add_foot_command(app, foot);
   PocketCliOptions pocket;
   add_pocket_command(app, pocket);
+  ProcessOptions process;
+  add_process_command(app, process);
+  EvaluateOptions evaluate;
+  add_evaluate_command(app, evaluate);
+  CalibrateOptions calibrate;
+  add_calibrate_command(app, calibrate);
 
   try {
     app.parse(argc, argv);
@@ -73,6 +82,9 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("db")) return run_db(db);
     if (app.got_subcommand("foot")) return run_foot(foot);
     if (app.got_subcommand("pocket")) return run_pocket(pocket);
+    if (app.got_subcommand("process")) return run_process(process);
+    if (app.got_subcommand("evaluate")) return run_evaluate(evaluate);
+    if (app.got_subcommand("calibrate")) return run_calibrate(calibrate);
   } catch (const std::exception& e) {
     fmt::print(stderr, "stepcal: {}\n", e.what());
     return kExitFailure;

@@ -1,26 +1,21 @@
 #include "commands/pocket.hpp"
 
-#include <cmath>
-#include <map>
 #include <vector>
 
 #include <fmt/core.h>
 
+#include "analysis/walk_analysis.hpp"
 #include "exit_codes.hpp"
 #include "format/pocket_report.hpp"
 #include "input/gt_points_csv.hpp"
 #include "input/imu_file.hpp"
-#include "stepcal/nav/calibration/from_foot.hpp"
-#include "stepcal/nav/calibration/mode_runner.hpp"
+#include "stepcal/nav/calibration/modes.hpp"
 #include "stepcal/nav/eval/gt_points.hpp"
-#include "stepcal/nav/eval/stop_detector.hpp"
-#include "stepcal/nav/foot/foot_ins.hpp"
 #include "stepcal/nav/pocket/pocket_ins.hpp"
 
 namespace stepcal::app {
 
 namespace cal = nav::calibration;
-namespace pk = nav::pocket;
 
 CLI::App* add_pocket_command(CLI::App& parent, PocketCliOptions& o) {
   auto* cmd = parent.add_subcommand(
@@ -81,30 +76,21 @@ bool needs_foot(cal::Mode m, const PocketCliOptions& o) {
   return true;
 }
 
-// Runs one INS over a file; the first refused sample stops it with its position.
-template <class Ins>
-tl::expected<ImuFileStats, std::pair<int, std::string>> feed(const std::string& path, const ImuFileOptions& fo, Ins& ins,
-                                                             const std::function<void(const nav::ImuSample&)>& also) {
-  std::optional<std::string> nav_error;
-  auto r = read_imu_file(path, fo, [&](const nav::ImuSample& s) {
-    if (auto p = ins.push(s); !p) {
-      nav_error = p.error().message;
-      return false;
+// A recording file as a sample source (.mtb or CSV, as `stepcal foot` reads it).
+SampleSource file_source(const std::string& path, const ImuFileOptions& fo) {
+  SampleSource src;
+  src.name = path;
+  src.read = [path, fo](const SampleSink& sink) -> tl::expected<SourceStats, AnalysisError> {
+    auto r = read_imu_file(path, fo, sink);
+    if (!r) return tl::unexpected(AnalysisError{kExitBadInput, r.error()});
+    if (r->samples == 0) {
+      return tl::unexpected(AnalysisError{
+          kExitBadInput,
+          fmt::format("{}: no IMU samples (acceleration and rate of turn) in the file; check the file and --format", path)});
     }
-    if (also) also(s);
-    return true;
-  });
-  if (!r) return tl::unexpected(std::make_pair(kExitBadInput, r.error()));
-  if (nav_error) {
-    const std::string where = r->xbus ? path : fmt::format("{}: line {}", path, r->lines);
-    return tl::unexpected(std::make_pair(kExitFailure, fmt::format("{}: {}", where, *nav_error)));
-  }
-  if (r->samples == 0) {
-    return tl::unexpected(std::make_pair(kExitBadInput, fmt::format("{}: no IMU samples (acceleration and rate of turn) "
-                                                                    "in the file; check the file and --format",
-                                                                    path)));
-  }
-  return *r;
+    return SourceStats{r->samples, r->note, r->xbus ? std::string() : fmt::format("line {}", r->lines)};
+  };
+  return src;
 }
 
 }  // namespace
@@ -154,122 +140,23 @@ int run_pocket(const PocketCliOptions& o) {
     points = std::move(*p);
   }
 
-  // The pocket INS, and the stops at ground-truth points from its acceleration norm.
-  pk::PocketInsOptions popt;
-  popt.mag.enabled = o.mag;
-  popt.heading.initial_heading_deg = o.heading_deg;
-  if (o.print_options) fmt::print(stderr, "{}", pk::describe(popt));
-  auto pocket = pk::PocketIns::create(popt);
-  if (!pocket) return fail(kExitUsage, pocket.error().message);
-  nav::eval::StopDetector stops;
-  std::vector<pk::PocketEvent> pocket_events;
-  std::uint64_t n = 0;
-  auto pr = feed(o.pocket, fo, *pocket, [&](const nav::ImuSample& s) {
-    stops.push(s.t_ns, s.acc_mps2.norm());
-    if ((++n & 4095U) == 0) pocket->take_events(pocket_events);
-  });
-  if (!pr) return fail(pr.error().first, pr.error().second);
-  pocket->finish();
-  stops.finish();
-  pocket->take_events(pocket_events);
-
-  PocketRun run;
-  run.pocket_file = o.pocket;
-  run.pocket_note = pr->note;
-  run.pocket_summary = pocket->summary();
-  cal::RecordedWalk walk;
-  walk.stairs = popt.stairs;
-  for (const auto& e : pocket_events) {
-    if (const auto* c = std::get_if<pk::GaitCycle>(&e)) walk.cycles.push_back(*c);
-    if (const auto* m = std::get_if<pk::MountingEvent>(&e)) run.mountings.push_back(*m);
-  }
-  if (!run.pocket_summary.mounted || walk.cycles.empty()) {
-    return fail(kExitFailure, fmt::format("{}: no walking found in the thigh data (no gait cycles); the pocket IMU "
-                                          "must be on the thigh and the recording must contain walking",
-                                          o.pocket));
-  }
-
-  // The foot INS.
-  if (!o.foot.empty()) {
-    auto foot = nav::foot::FootIns::create({});
-    if (!foot) return fail(kExitUsage, foot.error().message);
-    std::vector<nav::foot::FootEvent> fe;
-    auto fr = feed(o.foot, fo, *foot, {});
-    if (!fr) return fail(fr.error().first, fr.error().second);
-    if (auto f = foot->finish(); !f) return fail(kExitFailure, fmt::format("{}: {}", o.foot, f.error().message));
-    foot->take_events(fe);
-    for (const auto& e : fe) {
-      if (const auto* s = std::get_if<nav::foot::Stride>(&e)) walk.strides.push_back(cal::from_foot(*s));
-    }
-    run.foot_file = o.foot;
-    run.foot_note = fr->note;
-    run.foot_distance_m = foot->summary().distance_m;
-    run.foot_strides = foot->summary().strides;
-  }
-
-  // Ground truth: stops matched to the points.
-  if (!points.empty()) {
-    run.match = nav::eval::match_stops(stops.stops(), points, run.pocket_summary.first_ns);
-    if (!run.match->problem.empty()) return fail(kExitFailure, fmt::format("{}: {}", o.gt, run.match->problem));
-    if (run.match->matches.size() < 2) {
-      return fail(kExitFailure, fmt::format("{}: only {} of {} points were matched to a stop; the walker must stop 2-3 s "
-                                            "at each point",
-                                            o.gt, run.match->matches.size(), points.size()));
-    }
-    run.points = points;
-  }
-
-  // The modes; with --mode all, full goes first so that hybrid can use its slope.
-  std::optional<pk::StepModel> fitted;
-  for (cal::Mode m : modes) {
-    cal::CalibratorOptions co;
-    co.mode = m;
-    ModeReport rep;
-    rep.mode = m;
-    if (m == cal::Mode::manual) {
-      if (!o.known_distance_m) {
-        rep.skipped = "needs --known-distance D";
-        run.modes.push_back(std::move(rep));
-        continue;
-      }
-      co.stored_slope_m_per_deg = o.slope;
-    }
-    if (m == cal::Mode::full && o.slope && o.offset) {
-      co.stored_slope_m_per_deg = o.slope;
-      co.stored_offset_m = o.offset;
-    }
-    if (m == cal::Mode::hybrid) {
-      if (o.slope) {
-        co.stored_slope_m_per_deg = o.slope;
-        co.stored_offset_m = o.offset;
-      } else if (fitted) {
-        co.stored_slope_m_per_deg = fitted->slope_m_per_deg;
-        rep.note = "slope from this walk's full calibration";
-      } else {
-        rep.skipped = "needs --slope A (or a trustworthy full calibration of this walk)";
-        run.modes.push_back(std::move(rep));
-        continue;
-      }
-    }
-    auto r = cal::run_mode(walk, co, m == cal::Mode::manual ? o.known_distance_m : std::nullopt);
-    if (!r) return fail(kExitUsage, r.error().message);
-    if (m == cal::Mode::full && r->result.trust && r->result.trust->trustworthy) fitted = r->result.model;
-    rep.run = std::move(*r);
-    if (run.match) {
-      std::vector<Eigen::Vector3d> truth, est;
-      for (const auto& mt : run.match->matches) {
-        truth.push_back(points[mt.point].p_n);
-        est.push_back(rep.run->track.at(mt.t_ns));
-      }
-      rep.metrics = nav::eval::evaluate(truth, est);
-    }
-    run.modes.push_back(std::move(rep));
-  }
+  AnalysisOptions ao;
+  ao.modes = modes;
+  ao.pocket_ins.mag.enabled = o.mag;
+  ao.pocket_ins.heading.initial_heading_deg = o.heading_deg;
+  if (o.print_options) fmt::print(stderr, "{}", nav::pocket::describe(ao.pocket_ins));
+  ao.slope_m_per_deg = o.slope;
+  ao.offset_m = o.offset;
+  ao.known_distance_m = o.known_distance_m;
+  ao.gt_name = o.gt;
+  ao.points = std::move(points);
+  auto run = analyse_walk(file_source(o.pocket, fo), o.foot.empty() ? SampleSource{} : file_source(o.foot, fo), ao);
+  if (!run) return fail(run.error().exit_code, run.error().message);
 
   if (o.json) {
-    fmt::print("{}\n", pocket_report_json(run, !all).dump(2));
+    fmt::print("{}\n", pocket_report_json(*run, !all).dump(2));
   } else {
-    fmt::print("{}", pocket_report_text(run));
+    fmt::print("{}", pocket_report_text(*run));
   }
   return kExitOk;
 }

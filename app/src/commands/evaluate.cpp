@@ -1,0 +1,74 @@
+#include "commands/evaluate.hpp"
+
+#include <fmt/core.h>
+
+#include "analysis/stored_walk_analysis.hpp"
+#include "exit_codes.hpp"
+#include "format/stored_walk_report.hpp"
+#include "input/gt_points_csv.hpp"
+#include "storage_cli/storage_cli.hpp"
+
+namespace stepcal::app {
+
+namespace {
+constexpr std::string_view kCmd = "evaluate";
+}
+
+CLI::App* add_evaluate_command(CLI::App& parent, EvaluateOptions& o) {
+  auto* cmd = parent.add_subcommand(
+      "evaluate", "The paper's Table 3 for a stored walk: e_d, e_psi, e_h per mode at ground-truth points");
+  cmd->add_option("--walk", o.walk_id, "The walk (see `stepcal walks list`)")->required();
+  cmd->add_option("--gt", o.gt,
+                  "Ground-truth points CSV (x_m,y_m,z_m[,id][,stop_start_s,stop_end_s], e.g. gt_points.csv of "
+                  "stepcal sim --truth); the walker stops 2-3 s at each")
+      ->required();
+  cmd->add_option("--mode", o.mode, "universal, manual, offset, full, hybrid, or all (as process)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"universal", "manual", "offset", "full", "hybrid", "all"}));
+  cmd->add_option("--known-distance", o.known_distance_m, "Manual mode: the horizontal distance walked [m]")
+      ->check(CLI::Range(1.0, 1e6));
+  cmd->add_flag("--json", o.json,
+                "One JSON object: per mode metrics.e_d_m, e_psi_deg, e_h (n, mean, std, median, q3, max, cdf) and the "
+                "pairs of points, as stepcal pocket --gt --json");
+  add_db_option(cmd, o.db);
+  cmd->footer(
+      "Examples:\n"
+      "  stepcal evaluate --walk 12 --gt gt_points.csv\n"
+      "  stepcal evaluate --walk 12 --gt gt_points.csv --mode hybrid --json\n"
+      "The metrics are stored as results (one row per mode, command \"evaluate\"); see stepcal walks show ID.\n"
+      "Exit codes: 0 ok, 1 the walk could not be evaluated, 2 bad command line, 3 missing or damaged database or "
+      "ground-truth file.");
+  return cmd;
+}
+
+int run_evaluate(const EvaluateOptions& o) {
+  if (o.mode == "manual" && !o.known_distance_m) {
+    return fail(kCmd, kExitUsage, "manual mode needs the distance walked: --known-distance D [m]");
+  }
+  auto points = read_gt_points_csv(o.gt);
+  if (!points) return fail(kCmd, kExitBadInput, points.error());
+  int code = kExitOk;
+  storage::OpenOptions open;
+  open.create = false;
+  auto db = open_database(kCmd, o.db, open, code);
+  if (!db) return code;
+
+  StoredAnalysisRequest rq;
+  rq.modes = modes_from_option(o.mode);
+  rq.tolerate_skips = o.mode == "all";
+  rq.known_distance_m = o.known_distance_m;
+  rq.points = std::move(*points);
+  rq.gt_name = o.gt;
+  auto a = analyse_stored_walk(*db, o.walk_id, rq);
+  if (!a) return fail(kCmd, a.error().exit_code, a.error().message);
+  auto ids = store_mode_results(*db, *a, rq, "evaluate");
+  if (!ids) return fail(kCmd, ids.error().exit_code, ids.error().message);
+  if (o.json) {
+    fmt::print("{}\n", stored_report_json(*a, rq, *ids, o.mode != "all").dump(2));
+  } else {
+    fmt::print("{}", stored_report_text(*a, *ids));
+  }
+  return kExitOk;
+}
+
+}  // namespace stepcal::app
