@@ -16,3 +16,13 @@ endforeach()
 if(TARGET test_cli_storage)
   target_link_libraries(test_cli_storage PRIVATE stepcal::storage)
 endif()
+# process, evaluate and calibrate set up stored walks through the storage library; the
+# process test also checks units of the app (device clock, ENU → geodetic).
+foreach(name test_cli_process test_cli_evaluate test_cli_calibrate)
+  if(TARGET ${name})
+    target_link_libraries(${name} PRIVATE stepcal::storage)
+  endif()
+endforeach()
+if(TARGET test_cli_process)
+  target_link_libraries(test_cli_process PRIVATE stepcal_app_lib)
+endif()
