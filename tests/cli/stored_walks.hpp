@@ -107,27 +107,38 @@ inline RoleFrames read_frames(const std::string& path, storage::Role role, std::
   RoleFrames out;
   out.role = role;
   std::optional<std::uint32_t> shift;
+  std::size_t bad = 0;  // frames that would not decode or encode (counted, not asserted per frame)
   for (const auto& m : xbus::parse_all(bytes)) {
     if (m.mid != xbus::kMidMTData2) {
       if (out.frames.empty()) {
         auto fr = xbus::encode_frame(m);
-        REQUIRE(fr);
-        out.header.insert(out.header.end(), fr->begin(), fr->end());
+        if (!fr) ++bad;
+        if (fr) out.header.insert(out.header.end(), fr->begin(), fr->end());
       }
       continue;
     }
     auto p = xbus::decode_mtdata2(m.payload);
-    REQUIRE(p);
-    REQUIRE(p->sample_time_fine);
+    if (!p || !p->sample_time_fine) {
+      ++bad;
+      continue;
+    }
     if (restart_at && out.frames.size() == *restart_at) shift = *p->sample_time_fine - restart_ticks;
     if (shift) *p->sample_time_fine -= *shift;
     auto payload = xbus::encode_mtdata2(*p);
-    REQUIRE(payload);
+    if (!payload) {
+      ++bad;
+      continue;
+    }
     auto fr = xbus::encode_frame(m.bid, m.mid, *payload);
-    REQUIRE(fr);
+    if (!fr) {
+      ++bad;
+      continue;
+    }
     out.frames.push_back(std::move(*fr));
     out.t_ns.push_back(static_cast<std::int64_t>(*p->sample_time_fine) * 100'000);
   }
+  REQUIRE(bad == 0);
+  REQUIRE(!out.frames.empty());
   return out;
 }
 

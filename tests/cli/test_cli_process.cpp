@@ -5,6 +5,9 @@
 // recorded. Also the units behind them: the device clock and ENU → WGS-84.
 #include <doctest/doctest.h>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <cmath>
 #include <regex>
 
@@ -362,6 +365,54 @@ TEST_CASE("an interrupted walk and one whose device clocks restarted are process
   const auto all = run_stepcal("process --all --user ada", f.db);
   CHECK(all.exit_code == 0);
   CHECK(all.out.find("walk " + std::to_string(rec->walk_id()) + " (ada): skipped: being recorded") != std::string::npos);
+}
+
+TEST_CASE("a walk left `recording` by a recorder that died (SIGKILL) is marked interrupted and processed") {
+  const auto& f = fixture();
+  const auto foot = test::read_frames(f.walk_b + "/foot.mtb", storage::Role::foot);
+  const auto pocket = test::read_frames(f.walk_b + "/pocket.mtb", storage::Role::pocket);
+  const pid_t pid = ::fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    // The recorder stores half the walk, then the process dies without any clean-up.
+    auto db = storage::Database::open(f.db);
+    if (!db) ::_exit(1);
+    storage::NewWalk w;
+    w.user_id = storage::find_user(*db, "ada")->id;
+    for (const auto* r : {&foot, &pocket}) w.roles.push_back({r->role, std::nullopt, r->header, "", ""});
+    auto rec = storage::WalkRecorder::start(*db, w);
+    if (!rec) ::_exit(2);
+    for (std::size_t i = 0; i + 100 <= foot.frames.size() / 2; i += 100) {
+      for (const auto* r : {&foot, &pocket}) {
+        std::vector<std::uint8_t> bytes;
+        for (std::size_t k = i; k < i + 100; ++k) bytes.insert(bytes.end(), r->frames[k].begin(), r->frames[k].end());
+        if (!rec->append(r->role, {r->t_ns[i], r->t_ns[i + 99], 100, 0, bytes})) ::_exit(3);
+      }
+    }
+    ::kill(::getpid(), SIGKILL);
+  }
+  int status = 0;
+  REQUIRE(::waitpid(pid, &status, 0) == pid);
+  REQUIRE(WIFSIGNALED(status));
+  // Seen read-only (which marks nothing): still `recording`, with no recorder alive.
+  std::int64_t id = 0;
+  {
+    storage::OpenOptions ro;
+    ro.read_only = true;
+    auto db = storage::Database::open(f.db, ro);
+    REQUIRE(db);
+    auto walks = storage::list_walks(*db);
+    REQUIRE(walks);
+    id = walks->front().id;  // newest first
+    CHECK(walks->front().status == storage::WalkStatus::recording);
+    CHECK_FALSE(*storage::walk_is_being_recorded(*db, id));
+  }
+  const auto r = run_stepcal("process --walk " + std::to_string(id) + " --mode offset --json", f.db);
+  REQUIRE_MESSAGE(r.exit_code == 0, r.err);
+  CHECK(r.err.find("marked interrupted") != std::string::npos);
+  const auto j = json::parse(r.out);
+  CHECK(j["walk"]["status"] == "interrupted");
+  CHECK(j["foot_distance_m"].get<double>() > 50.0);
 }
 
 TEST_CASE("process: bad input gives one line with the fix and the documented exit code") {
