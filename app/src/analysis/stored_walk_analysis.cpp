@@ -6,6 +6,7 @@
 
 #include "analysis/stored_walk_samples.hpp"
 #include "exit_codes.hpp"
+#include "format/pocket_report.hpp"
 #include "stepcal/storage/results.hpp"
 
 namespace stepcal::app {

@@ -13,7 +13,7 @@
 
 #include <tl/expected.hpp>
 
-#include "format/pocket_report.hpp"
+#include "analysis/pocket_run.hpp"
 #include "stepcal/nav/calibration/modes.hpp"
 #include "stepcal/nav/eval/gt_points.hpp"
 #include "stepcal/nav/imu_sample.hpp"

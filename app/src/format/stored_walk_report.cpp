@@ -2,6 +2,7 @@
 
 #include <fmt/core.h>
 
+#include "format/pocket_report.hpp"
 #include "storage_cli/storage_cli.hpp"
 
 namespace stepcal::app {
