@@ -6,6 +6,7 @@
 #include <fmt/core.h>
 
 #include "commands/decode.hpp"
+#include "commands/demo.hpp"
 #include "commands/devices.hpp"
 #include "commands/foot.hpp"
 #include "commands/pocket.hpp"
@@ -56,6 +57,8 @@ int main(int argc, char** argv) {
   add_evaluate_command(app, evaluate);
   CalibrateOptions calibrate;
   add_calibrate_command(app, calibrate);
+  DemoOptions demo;
+  add_demo_command(app, demo);
 
   try {
     app.parse(argc, argv);
@@ -85,6 +88,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("process")) return run_process(process);
     if (app.got_subcommand("evaluate")) return run_evaluate(evaluate);
     if (app.got_subcommand("calibrate")) return run_calibrate(calibrate);
+    if (app.got_subcommand("demo")) return run_demo(demo);
   } catch (const std::exception& e) {
     fmt::print(stderr, "stepcal: {}\n", e.what());
     return kExitFailure;
