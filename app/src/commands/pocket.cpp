@@ -55,6 +55,13 @@ CLI::App* add_pocket_command(CLI::App& parent, PocketCliOptions& o) {
       ->check(CLI::Range(1.0, 100000.0));
   add_csv_column_options(cmd, o.columns, o.acc_unit, o.gyr_unit);
   cmd->add_flag("--print-options", o.print_options, "Print every parameter of the pocket INS (with units) to stderr");
+  cmd->footer(
+      "Examples:\n"
+      "  stepcal pocket --foot foot.mtb --pocket pocket.mtb --mode full          # a calibration walk\n"
+      "  stepcal pocket --foot f.mtb --pocket p.mtb --mode hybrid --slope 0.0288\n"
+      "  stepcal pocket --foot f.mtb --pocket p.mtb --mode all --slope 0.0288 --offset 0.1 --gt gt_points.csv\n"
+      "For stored walks: stepcal process, evaluate and calibrate.\n"
+      "Exit codes: 0 ok, 1 the walk could not be analysed, 2 bad command line, 3 a file is missing or unreadable.");
   return cmd;
 }
 
