@@ -9,6 +9,7 @@
 #include "output/atomic_file.hpp"
 #include "output/track_files.hpp"
 #include "storage_cli/storage_cli.hpp"
+#include "ui/terminal.hpp"
 
 namespace stepcal::app {
 
@@ -88,7 +89,7 @@ tl::expected<void, std::string> write_track(const std::string& path, const std::
 
 }  // namespace
 
-int run_process(const ProcessOptions& o, const ProcessProgress& progress) {
+int run_process(const ProcessOptions& o) {
   if (!o.walk_id && !o.all_walks) return fail(kCmd, kExitUsage, "give --walk ID (see stepcal walks list) or --all");
   if (o.all_walks && (!o.out.empty() || o.known_distance_m)) {
     return fail(kCmd, kExitUsage, "--out and --known-distance are for one walk: use them with --walk ID, not --all");
@@ -121,14 +122,32 @@ int run_process(const ProcessOptions& o, const ProcessProgress& progress) {
   open.create = false;
   auto db = open_database(kCmd, o.db, open, code);
   if (!db) return code;
-  if (o.all_walks) return run_process_all(*db, o, modes_from_option(o.mode), progress);
+  if (o.all_walks) {
+    ui::ProgressBar bar("walks", 0);
+    BatchProgress progress;
+    if (bar.enabled()) {
+      progress.walks = [&bar](std::size_t done, std::size_t total) {
+        bar.set_total(total);
+        bar.set(done);
+      };
+      progress.before_output = [&bar] { bar.finish(); };
+    }
+    return run_process_all(*db, o, modes_from_option(o.mode), progress);
+  }
 
   StoredAnalysisRequest rq;
   rq.modes = modes_from_option(o.mode);
   rq.tolerate_skips = o.mode == "all";
   rq.known_distance_m = o.known_distance_m;
-  rq.on_progress = progress.samples;
+  ui::ProgressBar bar(fmt::format("walk {}: samples", *o.walk_id), 0);
+  if (bar.enabled()) {
+    rq.on_progress = [&bar](std::uint64_t done, std::uint64_t total) {
+      bar.set_total(total);
+      bar.set(done);
+    };
+  }
   auto a = analyse_stored_walk(*db, *o.walk_id, rq);
+  bar.finish();
   if (!a) return fail(kCmd, a.error().exit_code, a.error().message);
   // The file first: a failure to write it stores no results either, so running again is clean.
   if (!o.out.empty()) {

@@ -7,7 +7,6 @@
 // applies that profile; without a profile full calibrates on the walk itself and hybrid
 // cannot run. See docs/storage.md for the result rows.
 #include <cstdint>
-#include <functional>
 #include <optional>
 #include <string>
 
@@ -28,14 +27,8 @@ struct ProcessOptions {
   std::string origin;       // LAT,LON[,H] of the local frame's origin (GeoJSON, GPX)
 };
 
-// Progress of long work, for a progress bar on a terminal: samples read of one walk, or
-// walks done of --all. Either may be empty.
-struct ProcessProgress {
-  std::function<void(std::uint64_t done, std::uint64_t total)> samples;
-  std::function<void(std::size_t done, std::size_t total)> walks;
-};
-
 CLI::App* add_process_command(CLI::App& parent, ProcessOptions& options);
-int run_process(const ProcessOptions& options, const ProcessProgress& progress = {});
+// With stderr a terminal, a progress bar there: samples read of one walk, walks done of --all.
+int run_process(const ProcessOptions& options);
 
 }  // namespace stepcal::app

@@ -85,7 +85,7 @@ WalkLine process_one(storage::Database& db, const storage::Walk& w, const std::v
 }  // namespace
 
 int run_process_all(storage::Database& db, const ProcessOptions& o, const std::vector<cal::Mode>& modes,
-                    const ProcessProgress& progress) {
+                    const BatchProgress& progress) {
   storage::WalkFilter filter;
   if (!o.user.empty()) {
     auto u = storage::find_user(db, o.user);
@@ -143,6 +143,7 @@ int run_process_all(storage::Database& db, const ProcessOptions& o, const std::v
       ready.wait(lock, [&] { return lines[i].has_value(); });
       line = std::move(*lines[i]);
     }
+    if (progress.before_output) progress.before_output();
     if (o.json) {
       fmt::print("{}\n", line.json.dump());
     } else {
@@ -160,6 +161,7 @@ int run_process_all(storage::Database& db, const ProcessOptions& o, const std::v
     if (progress.walks) progress.walks(i + 1, walks.size());
   }
   for (auto& t : pool) t.join();
+  if (progress.before_output) progress.before_output();
 
   if (o.json) {
     fmt::print("{}\n", nlohmann::json{{"summary",

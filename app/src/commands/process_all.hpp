@@ -4,6 +4,8 @@
 // one thread at a time). Each walk's analysis depends only on its own data and its
 // user's profile, so the results do not depend on --jobs; lines are printed in walk-id
 // order whatever finishes first.
+#include <cstddef>
+#include <functional>
 #include <vector>
 
 #include "commands/process.hpp"
@@ -12,7 +14,14 @@
 
 namespace stepcal::app {
 
+// Progress for a progress bar: walks done of all, and a call before each line printed to
+// stdout (so a bar on the same terminal can step aside). Either may be empty.
+struct BatchProgress {
+  std::function<void(std::size_t done, std::size_t total)> walks;
+  std::function<void()> before_output;
+};
+
 int run_process_all(storage::Database& db, const ProcessOptions& options, const std::vector<nav::calibration::Mode>& modes,
-                    const ProcessProgress& progress);
+                    const BatchProgress& progress);
 
 }  // namespace stepcal::app
