@@ -4,5 +4,5 @@ namespace stepcal::app {
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitFailure = 1;     // the command ran but could not do its job
 inline constexpr int kExitUsage = 2;       // bad command line
-inline constexpr int kExitBadInput = 3;    // an input file is missing or unreadable
+inline constexpr int kExitBadInput = 3;    // an input file or the database is missing, unreadable or damaged
 }  // namespace stepcal::app

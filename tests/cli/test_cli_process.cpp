@@ -280,6 +280,14 @@ TEST_CASE("process --out: CSV, GeoJSON and GPX of the track; GeoJSON and GPX nee
     CHECK(test::one_line(r.err));
   }
   CHECK_FALSE(std::filesystem::exists(none));
+
+  // A file that cannot be written: one line, exit 1, and no result rows either.
+  const auto before = stored_results(f.a);
+  const auto r = run_stepcal("process" + walk + " --out " + (f.dir / "no/such/dir/t.csv"), f.db);
+  CHECK(r.exit_code == 1);
+  CHECK(test::one_line(r.err));
+  CHECK(r.err.find("cannot write") != std::string::npos);
+  CHECK(stored_results(f.a) == before);
 }
 
 TEST_CASE("process --all: every walk, the same results with --jobs 1 and --jobs 2, a summary") {
@@ -320,6 +328,26 @@ TEST_CASE("process --all: every walk, the same results with --jobs 1 and --jobs 
   CHECK(bob.out.find("walk " + std::to_string(f.c) + " (bob") != std::string::npos);
   CHECK(bob.out.find("(ada") == std::string::npos);
   CHECK(bob.out.find("1 walk(s): 1 processed, 0 failed") != std::string::npos);
+}
+
+TEST_CASE("process --all: a walk that cannot be processed fails alone; exit 1 with its reason") {
+  const auto& f = fixture();
+  test::TempDir dir;
+  const std::string db = dir / "fail.db";
+  REQUIRE(run_stepcal("users add dee", db).exit_code == 0);
+  const auto good = test::import_walk(db, "dee", f.walk_c);
+  // The foot IMU only: no pocket INS without the thigh sensor.
+  const auto r = run_stepcal("import --user dee --foot " + f.walk_c + "/foot.mtb", db);
+  REQUIRE(r.exit_code == 0);
+  const auto bad = std::stoll(r.out.substr(r.out.find("imported walk ") + 14));
+  const auto all = run_stepcal("process --all --jobs 2", db);
+  CHECK(all.exit_code == 1);
+  CHECK(all.out.find("walk " + std::to_string(good) + " (dee, complete): universal") != std::string::npos);
+  CHECK(all.out.find("walk " + std::to_string(bad) + " (dee): failed: walk " + std::to_string(bad) +
+                     " has no pocket (thigh) IMU data") != std::string::npos);
+  CHECK(all.out.find("2 walk(s): 1 processed, 1 failed") != std::string::npos);
+  CHECK(test::one_line(all.err));
+  CHECK(all.err.find("has no pocket (thigh) IMU data") != std::string::npos);
 }
 
 TEST_CASE("an interrupted walk and one whose device clocks restarted are processed; a live recording is refused") {
