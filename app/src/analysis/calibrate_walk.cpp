@@ -21,11 +21,14 @@ std::string joined(const std::vector<std::string>& parts) {
 
 }  // namespace
 
-tl::expected<CalibrationOutcome, AnalysisError> calibrate_stored_walk(storage::Database& db, std::int64_t walk_id) {
+tl::expected<CalibrationOutcome, AnalysisError> calibrate_stored_walk(
+    storage::Database& db, std::int64_t walk_id,
+    const std::function<void(std::uint64_t done, std::uint64_t total)>& on_progress) {
   StoredAnalysisRequest rq;
   rq.modes = {cal::Mode::full};
   rq.tolerate_skips = false;  // a walk without foot data cannot be a calibration walk
   rq.use_profile = false;     // calibrate on this walk, whatever is stored
+  rq.on_progress = on_progress;
   auto analysis = analyse_stored_walk(db, walk_id, rq);
   if (!analysis) return tl::unexpected(analysis.error());
 

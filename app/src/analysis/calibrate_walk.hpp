@@ -3,6 +3,7 @@
 // user's profile from it when the calibrator trusts the fit. `stepcal calibrate --walk`
 // calls it directly; a live calibration records the walk first, then calls it.
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 
@@ -26,7 +27,9 @@ struct CalibrationOutcome {
 
 // Errors: the walk cannot be analysed (not found, being recorded, no foot or pocket data).
 // An untrustworthy fit is not an error: the outcome says so and nothing is stored.
-[[nodiscard]] tl::expected<CalibrationOutcome, AnalysisError> calibrate_stored_walk(storage::Database& db,
-                                                                                   std::int64_t walk_id);
+// on_progress: samples read so far of how many (for a progress bar); may be empty.
+[[nodiscard]] tl::expected<CalibrationOutcome, AnalysisError> calibrate_stored_walk(
+    storage::Database& db, std::int64_t walk_id,
+    const std::function<void(std::uint64_t done, std::uint64_t total)>& on_progress = {});
 
 }  // namespace stepcal::app

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "analysis/calibrate_walk.hpp"
+#include "commands/progress_hooks.hpp"
 #include "exit_codes.hpp"
 #include "format/stored_walk_report.hpp"
 #include "stepcal/storage/users.hpp"
@@ -110,7 +111,9 @@ int run_calibrate(const CalibrateOptions& o) {
                               u->name, u->name));
     }
   }
-  auto c = calibrate_stored_walk(*db, *o.walk_id);
+  ui::ProgressBar bar(fmt::format("walk {}: samples", *o.walk_id), 0);
+  auto c = calibrate_stored_walk(*db, *o.walk_id, samples_progress(bar));
+  bar.finish();
   if (!c) return fail(kCmd, c.error().exit_code, c.error().message);
   if (o.json) {
     fmt::print("{}\n", outcome_json(*c).dump(2));

@@ -3,6 +3,7 @@
 #include <fmt/core.h>
 
 #include "analysis/stored_walk_analysis.hpp"
+#include "commands/progress_hooks.hpp"
 #include "exit_codes.hpp"
 #include "format/stored_walk_report.hpp"
 #include "input/gt_points_csv.hpp"
@@ -59,7 +60,10 @@ int run_evaluate(const EvaluateOptions& o) {
   rq.known_distance_m = o.known_distance_m;
   rq.points = std::move(*points);
   rq.gt_name = o.gt;
+  ui::ProgressBar bar(fmt::format("walk {}: samples", o.walk_id), 0);
+  rq.on_progress = samples_progress(bar);
   auto a = analyse_stored_walk(*db, o.walk_id, rq);
+  bar.finish();
   if (!a) return fail(kCmd, a.error().exit_code, a.error().message);
   auto ids = store_mode_results(*db, *a, rq, "evaluate");
   if (!ids) return fail(kCmd, ids.error().exit_code, ids.error().message);

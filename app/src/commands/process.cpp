@@ -3,6 +3,7 @@
 #include <fmt/core.h>
 
 #include "analysis/stored_walk_analysis.hpp"
+#include "commands/progress_hooks.hpp"
 #include "commands/process_all.hpp"
 #include "exit_codes.hpp"
 #include "format/stored_walk_report.hpp"
@@ -140,12 +141,7 @@ int run_process(const ProcessOptions& o) {
   rq.tolerate_skips = o.mode == "all";
   rq.known_distance_m = o.known_distance_m;
   ui::ProgressBar bar(fmt::format("walk {}: samples", *o.walk_id), 0);
-  if (bar.enabled()) {
-    rq.on_progress = [&bar](std::uint64_t done, std::uint64_t total) {
-      bar.set_total(total);
-      bar.set(done);
-    };
-  }
+  rq.on_progress = samples_progress(bar);
   auto a = analyse_stored_walk(*db, *o.walk_id, rq);
   bar.finish();
   if (!a) return fail(kCmd, a.error().exit_code, a.error().message);
