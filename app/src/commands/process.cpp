@@ -39,8 +39,11 @@ CLI::App* add_process_command(CLI::App& parent, ProcessOptions& o) {
                 "(--all: one JSON line per walk, then a summary line)");
   cmd->add_option("--out", o.out,
                   "Write the trajectory of the mode (--mode all: hybrid if it ran, else full, else the last mode that "
-                  "ran): .csv (t_s,x_m,y_m,z_m,heading_deg,distance_m, local ENU), .geojson or .gpx (need --origin)");
-  cmd->add_option("--origin", o.origin, "WGS-84 position of the walk's start: LAT,LON[,H] [deg, deg, m]");
+                  "ran): .csv (t_s since the first sample, x_m,y_m,z_m in the local ENU frame, heading_deg ENU "
+                  "counter-clockwise from east, distance_m cumulative), .geojson or .gpx (WGS-84; need --origin)");
+  cmd->add_option("--origin", o.origin,
+                  "WGS-84 position of the local frame's origin (where the walk started): LAT,LON[,H] [deg, deg, m "
+                  "above the ellipsoid]");
   cmd->add_option("--user", o.user, "--all: only this user's walks");
   cmd->add_option("--jobs", o.jobs, "--all: worker threads (default: the number of cores)")->check(CLI::Range(1U, 256U));
   add_db_option(cmd, o.db);
