@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <numbers>
 #include <system_error>
 #include <variant>
@@ -111,7 +112,7 @@ std::optional<Figure> step_length_fit(const PocketRun& run, const std::string& p
   excluded.kind = SeriesKind::markers;
   excluded.color = "#bbbbbb";
   excluded.marker_radius_px = 2.2;
-  double lo = INFINITY, hi = -INFINITY;
+  double lo = std::numeric_limits<double>::infinity(), hi = -std::numeric_limits<double>::infinity();
   for (const auto& s : source->samples) {
     Series& into = s.excluded == cal::Exclusion::none ? used : excluded;
     into.x.push_back(s.amplitude_deg);
