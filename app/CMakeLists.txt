@@ -62,6 +62,15 @@ target_sources(stepcal_app_lib PRIVATE
   src/output/track_files.cpp)
 find_package(Threads REQUIRED)
 target_link_libraries(stepcal_app_lib PUBLIC Threads::Threads)
+# Live recording and navigation (record, navigate) and their reusable pieces in live/.
+target_sources(stepcal_app_lib PRIVATE
+  src/commands/navigate.cpp
+  src/commands/record.cpp
+  src/live/frame_chunker.cpp
+  src/live/live_navigator.cpp
+  src/live/live_runner.cpp
+  src/live/packet_sample.cpp
+  src/live/walk_writer.cpp)
 # What is shown on a terminal only: status line, progress bar, colour (NO_COLOR).
 target_sources(stepcal_app_lib PRIVATE src/ui/terminal.cpp)
 # SVG charts and the evaluation figures.

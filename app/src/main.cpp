@@ -20,6 +20,8 @@
 #include "commands/process.hpp"
 #include "commands/evaluate.hpp"
 #include "commands/calibrate.hpp"
+#include "commands/record.hpp"
+#include "commands/navigate.hpp"
 #include "exit_codes.hpp"
 
 int main(int argc, char** argv) {
@@ -57,6 +59,10 @@ int main(int argc, char** argv) {
   add_evaluate_command(app, evaluate);
   CalibrateOptions calibrate;
   add_calibrate_command(app, calibrate);
+  RecordOptions record;
+  add_record_command(app, record);
+  NavigateOptions navigate;
+  add_navigate_command(app, navigate);
   DemoOptions demo;
   add_demo_command(app, demo);
 
@@ -88,6 +94,8 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("process")) return run_process(process);
     if (app.got_subcommand("evaluate")) return run_evaluate(evaluate);
     if (app.got_subcommand("calibrate")) return run_calibrate(calibrate);
+    if (app.got_subcommand("record")) return run_record(record);
+    if (app.got_subcommand("navigate")) return run_navigate(navigate);
     if (app.got_subcommand("demo")) return run_demo(demo);
   } catch (const std::exception& e) {
     fmt::print(stderr, "stepcal: {}\n", e.what());
