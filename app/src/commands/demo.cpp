@@ -244,13 +244,18 @@ int run_demo(const DemoOptions& o) {
   const std::string walk = std::to_string(*bld_id);
 
   demo.heading(5, "processing the building walk in every mode; the hybrid trajectory as GeoJSON");
-  if (int rc = step(demo.run({"process", "--walk", walk, "--mode", "all", "--out", geojson, "--origin", kOrigin}));
+  // Manual calibration needs the distance walked, as a user who measured the route would
+  // give it: the simulated route's true length.
+  const std::string known = fmt::format("{:.1f}", bld_walk->distance_m);
+  if (int rc = step(demo.run({"process", "--walk", walk, "--mode", "all", "--known-distance", known, "--out", geojson,
+                              "--origin", kOrigin}));
       rc != kExitOk) {
     return rc;
   }
 
   demo.heading(6, "evaluation against the ground-truth points (the paper's Table 3) and the figures");
-  if (int rc = step(demo.run({"evaluate", "--walk", walk, "--gt", gt, "--mode", "all", "--plot", plots}));
+  if (int rc = step(demo.run({"evaluate", "--walk", walk, "--gt", gt, "--mode", "all", "--known-distance", known,
+                              "--plot", plots}));
       rc != kExitOk) {
     return rc;
   }

@@ -1,10 +1,13 @@
 #include "commands/evaluate.hpp"
 
+#include <cstdio>
+
 #include <fmt/core.h>
 
 #include "analysis/stored_walk_analysis.hpp"
 #include "commands/progress_hooks.hpp"
 #include "exit_codes.hpp"
+#include "plot/evaluation_plots.hpp"
 #include "format/stored_walk_report.hpp"
 #include "input/gt_points_csv.hpp"
 #include "storage_cli/storage_cli.hpp"
@@ -31,11 +34,16 @@ CLI::App* add_evaluate_command(CLI::App& parent, EvaluateOptions& o) {
   cmd->add_flag("--json", o.json,
                 "One JSON object: per mode metrics.e_d_m, e_psi_deg, e_h (n, mean, std, median, q3, max, cdf) and the "
                 "pairs of points, as stepcal pocket --gt --json");
+  cmd->add_option("--plot", o.plot_dir,
+                  "Write the figures as SVG into this folder (created if missing): trajectory.svg (top view with the "
+                  "points), height.svg, step_length_fit.svg (delta-theta against stride length with each mode's "
+                  "line), offset_convergence.svg, cdf_e_d.svg");
   add_db_option(cmd, o.db);
   cmd->footer(
       "Examples:\n"
       "  stepcal evaluate --walk 12 --gt gt_points.csv\n"
       "  stepcal evaluate --walk 12 --gt gt_points.csv --mode hybrid --json\n"
+      "  stepcal evaluate --walk 12 --gt gt_points.csv --plot figures/   # then open figures/*.svg\n"
       "The metrics are stored as results (one row per mode, command \"evaluate\"); see stepcal walks show ID.\n"
       "Exit codes: 0 ok, 1 the walk could not be evaluated, 2 bad command line, 3 missing or damaged database or "
       "ground-truth file.");
@@ -71,6 +79,12 @@ int run_evaluate(const EvaluateOptions& o) {
     fmt::print("{}\n", stored_report_json(*a, rq, *ids, o.mode != "all").dump(2));
   } else {
     fmt::print("{}", stored_report_text(*a, *ids));
+  }
+  if (!o.plot_dir.empty()) {
+    auto written = plot::write_evaluation_plots(a->run, o.plot_dir, fmt::format("walk {}", o.walk_id));
+    if (!written) return fail(kCmd, kExitFailure, written.error());
+    std::fflush(stdout);  // the table first, then where the figures went
+    fmt::print(stderr, "stepcal {}: wrote {} figures to {}\n", kCmd, written->size(), o.plot_dir);
   }
   return kExitOk;
 }

@@ -1,8 +1,9 @@
 #pragma once
-// `stepcal evaluate --walk ID --gt points.csv [--mode all|...] [--json]`: the paper's
+// `stepcal evaluate --walk ID --gt points.csv [--mode all|...] [--json] [--plot DIR]`: the paper's
 // Table 3 for a stored walk: e_d (mean ± std, Q3), e_psi and e_h per mode at the
 // ground-truth points, where the walker stopped. The same evaluation as `stepcal pocket
-// --gt`; the metrics are stored as results.
+// --gt`; the metrics are stored as results. --plot writes the figures (trajectory with the
+// points, height, Δθ–stride fit, offset convergence, CDF of e_d) as SVG.
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -18,6 +19,7 @@ struct EvaluateOptions {
   std::string mode = "all";
   std::optional<double> known_distance_m;
   bool json = false;
+  std::string plot_dir;  // write the SVG figures here (plot/evaluation_plots.hpp)
 };
 
 CLI::App* add_evaluate_command(CLI::App& parent, EvaluateOptions& options);

@@ -163,7 +163,7 @@ std::optional<Figure> step_length_fit(const PocketRun& run, const std::string& p
   c.title = prefixed(prefix, "step-length model: thigh amplitude against foot stride");
   c.x.label = "thigh pitch amplitude \xCE\x94\xCE\xB8 [deg]";
   c.y.label = "stride length from the foot INS [m]";
-  c.legend = Chart::LegendAt::top_left;
+  c.legend = Chart::LegendAt::bottom_right;  // walking fills the upper middle
   Series used, excluded;
   used.label = "strides used";
   used.kind = SeriesKind::markers;
