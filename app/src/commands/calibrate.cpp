@@ -6,6 +6,8 @@
 #include <nlohmann/json.hpp>
 
 #include "analysis/calibrate_walk.hpp"
+#include "commands/record.hpp"
+#include "live/calibration_guidance.hpp"
 #include "commands/progress_hooks.hpp"
 #include "exit_codes.hpp"
 #include "format/stored_walk_report.hpp"
@@ -79,7 +81,20 @@ CLI::App* add_calibrate_command(CLI::App& parent, CalibrateOptions& o) {
   cmd->add_option("--walk", o.walk_id,
                   "A stored walk with both sensors and speed changes (e.g. the calibration route: slower and faster "
                   "blocks)");
-  cmd->add_option("--user", o.user, "Whose calibration it is; with --walk it must be the walk's user (a check)");
+  cmd->add_option("--user", o.user,
+                  "Whose calibration it is: required with --foot/--pocket; with --walk it must be the walk's user (a "
+                  "check)");
+  auto* foot = cmd->add_option("--foot", o.foot, "Live: the foot IMU's serial port; records the calibration walk now");
+  auto* pocket = cmd->add_option("--pocket", o.pocket, "Live: the pocket (thigh) IMU's serial port");
+  foot->needs(pocket);
+  pocket->needs(foot);
+  cmd->add_option("--duration", o.duration_s,
+                  "Live: stop after this many seconds of data (default: when you press Ctrl-C; the status line says when "
+                  "the walk is enough)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--rate", o.rate_hz, "Live: output rate of both IMUs [Hz]")->capture_default_str()->check(
+      CLI::Range(1U, 2000U));
+  cmd->add_option("--notes", o.notes, "Live: notes stored with the walk")->capture_default_str();
   cmd->add_flag("--json", o.json,
                 "One JSON object: trustworthy, slope_m_per_deg, offset_m, n_strides, dtheta_min/max_deg, r2, "
                 "slope_se, offset_se, residual_rms_m, verdict, reasons, advice, profile (null when not stored)");
@@ -88,31 +103,80 @@ CLI::App* add_calibrate_command(CLI::App& parent, CalibrateOptions& o) {
       "Examples:\n"
       "  stepcal calibrate --walk 12\n"
       "  stepcal calibrate --walk 12 --user anna --json\n"
+      "  stepcal calibrate --user anna --foot /dev/ttyUSB0 --pocket /dev/ttyUSB1   # walk, following the status line\n"
       "A trustworthy fit is stored as the user's profile (method full); stepcal process then uses its slope in "
       "hybrid mode. Exit codes: 0 stored, 1 not trustworthy (nothing stored) or the walk cannot be used, 2 bad "
       "command line, 3 missing or damaged database.");
   return cmd;
 }
 
+namespace {
+
+// Records the calibration walk with guidance; its walk id, or the exit code to end with.
+tl::expected<std::int64_t, int> record_calibration_walk(const CalibrateOptions& o) {
+  RecordOptions ro;
+  ro.user = o.user;
+  ro.foot = o.foot;
+  ro.pocket = o.pocket;
+  ro.duration_s = o.duration_s;
+  ro.rate_hz = o.rate_hz;
+  ro.notes = o.notes;
+  ro.db = o.db;
+  RecordHooks hooks;
+  hooks.summary_to_stderr = true;
+  hooks.status_text = [](const LiveNavStatus& st) {
+    const CalibrationGuidance g = calibration_guidance(st);
+    return fmt::format("{} ({})", g.advice, g.progress);
+  };
+  fmt::print(stderr,
+             "stepcal {}: walk with changing speed (slow, normal, fast blocks of a minute or two each); the status "
+             "line says what to do next and when the walk is enough\n",
+             kCmd);
+  const RecordOutcome r = record_walk(ro, hooks);
+  // Ctrl-C is how a live calibration walk ends: the walk is saved, go on and calibrate it.
+  const bool stopped_by_user = r.exit_code == kExitInterrupted;
+  if (!r.walk_id || (r.exit_code != kExitOk && !stopped_by_user)) {
+    return tl::unexpected(r.exit_code == kExitOk ? kExitFailure : r.exit_code);
+  }
+  return *r.walk_id;
+}
+
+}  // namespace
+
 int run_calibrate(const CalibrateOptions& o) {
-  if (!o.walk_id) return fail(kCmd, kExitUsage, "give the calibration walk: --walk ID (see stepcal walks list)");
+  const bool live = !o.foot.empty();
+  if (live && o.walk_id) {
+    return fail(kCmd, kExitUsage, "give either --walk ID (a stored walk) or --foot/--pocket (record one now), not both");
+  }
+  if (live && o.user.empty()) return fail(kCmd, kExitUsage, "a live calibration needs the user: --user NAME");
+  if (!live && !o.walk_id) {
+    return fail(kCmd, kExitUsage,
+                "give the calibration walk: --walk ID (see stepcal walks list), or record one now with --user NAME "
+                "--foot PORT --pocket PORT");
+  }
+  std::optional<std::int64_t> walk_id = o.walk_id;
+  if (live) {
+    auto id = record_calibration_walk(o);
+    if (!id) return id.error();
+    walk_id = *id;
+  }
   int code = kExitOk;
   storage::OpenOptions open;
   open.create = false;
   auto db = open_database(kCmd, o.db, open, code);
   if (!db) return code;
-  if (!o.user.empty()) {
+  if (!o.user.empty() && !live) {
     auto u = storage::find_user(*db, o.user);
     if (!u) return fail(kCmd, u.error());
-    auto w = storage::find_walk(*db, *o.walk_id);
+    auto w = storage::find_walk(*db, *walk_id);
     if (w && w->user_id != u->id) {
       return fail(kCmd, kExitUsage,
                   fmt::format("walk {} is {}'s, not {}'s: give the walk of {} or leave out --user", w->id, w->user_name,
                               u->name, u->name));
     }
   }
-  ui::ProgressBar bar(fmt::format("walk {}: samples", *o.walk_id), 0);
-  auto c = calibrate_stored_walk(*db, *o.walk_id, samples_progress(bar));
+  ui::ProgressBar bar(fmt::format("walk {}: samples", *walk_id), 0);
+  auto c = calibrate_stored_walk(*db, *walk_id, samples_progress(bar));
   bar.finish();
   if (!c) return fail(kCmd, c.error().exit_code, c.error().message);
   if (o.json) {

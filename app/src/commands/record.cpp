@@ -235,7 +235,9 @@ RecordOutcome record_walk(const RecordOptions& o, const RecordHooks& hooks) {
     const double elapsed_s = std::chrono::duration<double>(now - t0).count();
     const LiveNavStatus st = nav->status();
     std::string text = status_text(elapsed_s, writer, st);
-    if (hooks.status_text) text += "  " + hooks.status_text(st);
+    // The caller's text goes first: it is what the walker must read (e.g. calibration
+    // guidance), and the line is cut at the terminal's width.
+    if (hooks.status_text) text = hooks.status_text(st) + " | " + text;
     if (status.enabled()) {
       status.update(text);
     } else if (writer.started() && now - last_plain >= kPlainProgressEvery) {
@@ -299,6 +301,8 @@ RecordOutcome record_walk(const RecordOptions& o, const RecordHooks& hooks) {
     say(fmt::format("pocket INS: {} samples refused: {}", st.pocket_refused, nav->pocket_problem()));
   }
 
+  // The summary is the command's output; a caller that prints its own (calibrate) sends it to stderr.
+  std::FILE* summary = hooks.summary_to_stderr ? stderr : stdout;
   if (o.json) {
     nlohmann::json j;
     j["walk_id"] = walk->id;
@@ -326,13 +330,13 @@ RecordOutcome record_walk(const RecordOptions& o, const RecordHooks& hooks) {
                : result.end == LiveEnd::terminated    ? "terminated"
                : result.end == LiveEnd::devices_ended ? "devices_ended"
                                                       : "stopped";
-    fmt::print("{}\n", j.dump());
+    fmt::print(summary, "{}\n", j.dump());
   } else {
-    fmt::print("recorded walk {} for '{}': {}, {} samples ({} lost); foot {} ({} lost), pocket {} ({} lost)\n", walk->id,
+    fmt::print(summary, "recorded walk {} for '{}': {}, {} samples ({} lost); foot {} ({} lost), pocket {} ({} lost)\n", walk->id,
                user->name, format_duration(walk->duration_ns), walk->samples, walk->lost_samples,
                writer.stats(kFoot).samples, writer.stats(kFoot).lost_samples, writer.stats(kPocket).samples,
                writer.stats(kPocket).lost_samples);
-    fmt::print("foot INS: {} strides, {:.1f} m; pocket INS: {} gait cycles, {:.1f} m; {} calibration: a = {:.4f} m/deg, "
+    fmt::print(summary, "foot INS: {} strides, {:.1f} m; pocket INS: {} gait cycles, {:.1f} m; {} calibration: a = {:.4f} m/deg, "
                "b = {:.3f} m{}\n",
                st.foot_strides, st.foot_distance_m, st.pocket_cycles, st.pocket_distance_m, cal::mode_name(st.mode),
                st.model.slope_m_per_deg, st.model.offset_m,
@@ -341,7 +345,7 @@ RecordOutcome record_walk(const RecordOptions& o, const RecordHooks& hooks) {
                    ? fmt::format(" (SE {:.3f} m over {} strides, not converged)", st.offset.se_m, st.offset.n)
                    : " (too few strides to calibrate)");
   }
-  std::fflush(stdout);
+  std::fflush(summary);
   const int exit_code = result.end == LiveEnd::interrupted  ? kExitInterrupted
                         : result.end == LiveEnd::terminated ? kExitTerminated
                         : storage_error || result.wall_limited ? kExitFailure

@@ -28,6 +28,8 @@ struct RecordOptions {
 struct RecordHooks {
   // Extra text at the end of the status line (e.g. guidance: "now walk faster").
   std::function<std::string(const LiveNavStatus&)> status_text;
+  // Print the recording's summary on stderr instead of stdout (the caller's output goes there).
+  bool summary_to_stderr = false;
 };
 
 struct RecordOutcome {

@@ -1,5 +1,6 @@
 #include "ui/terminal.hpp"
 
+#include <sys/ioctl.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -39,6 +40,9 @@ TerminalOptions TerminalOptions::for_stderr() {
   TerminalOptions o;
   o.stream = stderr;
   o.enabled = is_terminal(stderr);
+  // Cut at the terminal's width (one column spare: writing the last column wraps on some terminals).
+  winsize ws{};
+  if (o.enabled && ::ioctl(STDERR_FILENO, TIOCGWINSZ, &ws) == 0 && ws.ws_col > 20) o.width = ws.ws_col - 1U;
   return o;
 }
 

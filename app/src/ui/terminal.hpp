@@ -29,7 +29,8 @@ struct TerminalOptions {
   bool enabled = false;
   // Shortest time between two redraws. Default 250 ms (4 per second).
   std::chrono::milliseconds min_interval{250};
-  // Line width the text is cut to (a line that wraps cannot be rewritten). Default 100.
+  // Line width the text is cut to (a line that wraps cannot be rewritten). Default 100;
+  // for_stderr() takes the terminal's width.
   std::size_t width = 100;
   static TerminalOptions for_stderr();
 };
