@@ -32,3 +32,7 @@ foreach(t test_cli_record test_cli_navigate)
     target_link_libraries(${t} PRIVATE stepcal::storage)
   endif()
 endforeach()
+# The demo flow runs the simulated pair over pseudo-terminals end to end: hardware in the loop.
+if(TARGET test_cli_demo)
+  set_tests_properties(test_cli_demo PROPERTIES LABELS hil TIMEOUT 600)
+endif()
