@@ -66,6 +66,7 @@ target_link_libraries(stepcal_app_lib PUBLIC Threads::Threads)
 target_sources(stepcal_app_lib PRIVATE
   src/commands/navigate.cpp
   src/commands/record.cpp
+  src/live/calibration_guidance.cpp
   src/live/frame_chunker.cpp
   src/live/live_navigator.cpp
   src/live/live_runner.cpp

@@ -92,6 +92,7 @@ int run_navigate(const NavigateOptions& o) {
 
   std::optional<std::int64_t> first_t_ns;
   double distance_m = 0.0;
+  bool header_printed = false;
   auto on_cycle = [&](const nav::pocket::GaitCycle& c) {
     distance_m += c.stride_m;
     const double t_s = static_cast<double>(c.t_ns - first_t_ns.value_or(c.t_ns)) * 1e-9;
@@ -107,7 +108,12 @@ int run_navigate(const NavigateOptions& o) {
                                 {"activity", nav::pocket::activity_name(c.activity)}};
       fmt::print("{}\n", j.dump());
     } else {
-      fmt::print("{:9.2f} {:9.2f} {:9.2f} {:7.2f} {:7.1f} {:9.2f}  a {:.4f} b {:.3f}\n", t_s, c.p_n.x(), c.p_n.y(),
+      if (!header_printed) {
+        fmt::print("{:>9} {:>9} {:>9} {:>7} {:>9} {:>9}  {}\n", "t [s]", "east [m]", "north [m]", "up [m]", "hdg [deg]", "dist [m]",
+                   "model in use");
+        header_printed = true;
+      }
+      fmt::print("{:9.2f} {:9.2f} {:9.2f} {:7.2f} {:9.1f} {:9.2f}  a {:.4f} b {:.3f}\n", t_s, c.p_n.x(), c.p_n.y(),
                  c.p_n.z(), c.heading_deg, distance_m, c.model.slope_m_per_deg, c.model.offset_m);
     }
     std::fflush(stdout);
