@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "exit_codes.hpp"
+#include "session_exit_code.hpp"
 #include "live/live_navigator.hpp"
 #include "live/live_runner.hpp"
 #include "live/packet_sample.hpp"

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "exit_codes.hpp"
+#include "session_exit_code.hpp"
 #include "input/gt_points_csv.hpp"
 #include "live/live_runner.hpp"
 #include "live/packet_sample.hpp"

@@ -13,6 +13,7 @@
 
 #include "exit_codes.hpp"
 #include "format/device_packet_format.hpp"
+#include "session_exit_code.hpp"
 #include "stepcal/device/session.hpp"
 #include "stepcal/transport/serial_transport.hpp"
 #include "stepcal/xbus/messages.hpp"
@@ -37,18 +38,6 @@ std::string baud_list() {
   std::string s;
   for (const std::uint32_t b : xbus::supported_baud_rates()) s += (s.empty() ? "" : ", ") + std::to_string(b);
   return s;
-}
-
-int exit_code_for(const device::SessionError& e) {
-  if (e.is(device::DeviceErrc::bad_options)) return kExitUsage;
-  if (e.is(device::DeviceErrc::open_failed)) {
-    using transport::TransportErrc;
-    const auto& t = e.transport_code;
-    if (t == TransportErrc::not_found || t == TransportErrc::permission_denied || t == TransportErrc::busy) {
-      return kExitBadInput;
-    }
-  }
-  return kExitFailure;
 }
 
 void print_connected(const device::PortInfo& info) {

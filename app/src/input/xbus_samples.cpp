@@ -9,8 +9,6 @@ namespace stepcal::app {
 
 namespace {
 
-constexpr std::uint32_t kAccClipBits = 0x7U << 8;   // StatusWord bits 8–10
-constexpr std::uint32_t kGyrClipBits = 0x7U << 11;  // StatusWord bits 11–13
 
 Eigen::Vector3d vec(const xbus::Floats<3>& f) { return {f.v[0], f.v[1], f.v[2]}; }
 
@@ -69,8 +67,8 @@ void XbusSampleDecoder::on_message(const xbus::MessageView& m) {
   s.gyr_radps = vec(*packet_.gyr_radps);
   if (packet_.mag) s.mag_b = vec(*packet_.mag);
   if (packet_.status_word) {
-    s.acc_clipped = (*packet_.status_word & kAccClipBits) != 0U;
-    s.gyr_clipped = (*packet_.status_word & kGyrClipBits) != 0U;
+    s.acc_clipped = (*packet_.status_word & xbus::kStatusAccClipped) != 0U;
+    s.gyr_clipped = (*packet_.status_word & xbus::kStatusGyrClipped) != 0U;
   }
   ++stats_.samples;
   if (!on_sample_(s)) stop_ = true;

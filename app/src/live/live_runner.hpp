@@ -96,7 +96,5 @@ class LiveRunner {
   std::unique_ptr<State> s_;
 };
 
-// "port missing", "permission", "busy" → kExitBadInput; bad options → kExitUsage; else failure.
-int exit_code_for(const device::SessionError& e);
 
 }  // namespace stepcal::app

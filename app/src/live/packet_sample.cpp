@@ -1,5 +1,7 @@
 #include "live/packet_sample.hpp"
 
+#include "stepcal/xbus/mtdata2.hpp"
+
 namespace stepcal::app {
 
 namespace {
@@ -14,8 +16,8 @@ std::optional<nav::ImuSample> to_imu_sample(const device::DevicePacket& p) {
   s.gyr_radps = vec(*p.gyr_radps);
   if (p.mag) s.mag_b = vec(*p.mag);
   if (p.status_word) {
-    s.acc_clipped = (*p.status_word & kStatusAccClipBits) != 0U;
-    s.gyr_clipped = (*p.status_word & kStatusGyrClipBits) != 0U;
+    s.acc_clipped = (*p.status_word & xbus::kStatusAccClipped) != 0U;
+    s.gyr_clipped = (*p.status_word & xbus::kStatusGyrClipped) != 0U;
   }
   return s;
 }

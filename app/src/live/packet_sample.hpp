@@ -10,9 +10,6 @@
 
 namespace stepcal::app {
 
-// StatusWord clipping flags (Xsens MT Low Level Communication Protocol).
-inline constexpr std::uint32_t kStatusAccClipBits = 0x7U << 8;   // bits 8–10: x, y, z
-inline constexpr std::uint32_t kStatusGyrClipBits = 0x7U << 11;  // bits 11–13
 
 // Empty when the packet has no device time or no acceleration / rate of turn.
 std::optional<nav::ImuSample> to_imu_sample(const device::DevicePacket& packet);

@@ -118,6 +118,11 @@ struct RawItem {
   friend bool operator==(const RawItem&, const RawItem&) = default;
 };
 
+// StatusWord flags: an axis of the accelerometer (bits 8-10) or the gyroscope (bits
+// 11-13, x, y, z) reached its range during the sample.
+inline constexpr std::uint32_t kStatusAccClipped = 0x7U << 8;
+inline constexpr std::uint32_t kStatusGyrClipped = 0x7U << 11;
+
 struct Packet {
   std::optional<Floats<1>> temperature_c;
   std::optional<UtcTime> utc_time;
@@ -141,7 +146,7 @@ struct Packet {
   std::optional<Floats<3>> mag;                      // normalised units (1 ≈ local field at calibration)
   std::optional<Floats<3>> vel_mps;                  // VelocityXYZ
   std::optional<std::uint8_t> status_byte;
-  std::optional<std::uint32_t> status_word;
+  std::optional<std::uint32_t> status_word;  // StatusWord bits 8-10 / 11-13: the accelerometer / gyroscope clipped on x, y, z.
   std::vector<RawItem> unknown;  // unknown XDIs and repeats of a known one, in order
 
   // Full XDIs (format bits included) in the order they appeared, so that encoding a
