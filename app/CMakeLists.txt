@@ -49,6 +49,28 @@ target_sources(stepcal_app_lib PRIVATE
   src/live/live_runner.cpp
   src/live/packet_sample.cpp
   src/live/walk_writer.cpp)
+# The analysis of a walk shared by pocket, process, evaluate and calibrate; stored walks
+# as sample sources; the Xbus → sample conversion every reader shares.
+target_sources(stepcal_app_lib PRIVATE
+  src/analysis/walk_analysis.cpp
+  src/input/device_clock.cpp
+  src/input/xbus_samples.cpp)
+
+# The commands on stored walks: process (one or all, trajectory files), evaluate, calibrate.
+target_sources(stepcal_app_lib PRIVATE
+  src/analysis/calibrate_walk.cpp
+  src/analysis/stored_walk_analysis.cpp
+  src/analysis/stored_walk_samples.cpp
+  src/commands/calibrate.cpp
+  src/commands/evaluate.cpp
+  src/commands/process.cpp
+  src/commands/process_all.cpp
+  src/format/stored_walk_report.cpp
+  src/output/atomic_file.cpp
+  src/output/geodetic.cpp
+  src/output/track_files.cpp)
+find_package(Threads REQUIRED)
+target_link_libraries(stepcal_app_lib PUBLIC Threads::Threads)
 # What is shown on a terminal only: status line, progress bar, colour (NO_COLOR).
 target_sources(stepcal_app_lib PRIVATE src/ui/terminal.cpp)
 # SVG charts and the evaluation figures.

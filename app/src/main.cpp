@@ -19,6 +19,9 @@
 #include "commands/walks.hpp"
 #include "commands/record.hpp"
 #include "commands/navigate.hpp"
+#include "commands/process.hpp"
+#include "commands/evaluate.hpp"
+#include "commands/calibrate.hpp"
 #include "exit_codes.hpp"
 
 int main(int argc, char** argv) {
@@ -54,6 +57,12 @@ int main(int argc, char** argv) {
   add_record_command(app, record);
   NavigateOptions navigate;
   add_navigate_command(app, navigate);
+  ProcessOptions process;
+  add_process_command(app, process);
+  EvaluateOptions evaluate;
+  add_evaluate_command(app, evaluate);
+  CalibrateOptions calibrate;
+  add_calibrate_command(app, calibrate);
   DemoOptions demo;
   add_demo_command(app, demo);
 
@@ -84,6 +93,9 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("pocket")) return run_pocket(pocket);
     if (app.got_subcommand("record")) return run_record(record);
     if (app.got_subcommand("navigate")) return run_navigate(navigate);
+    if (app.got_subcommand("process")) return run_process(process);
+    if (app.got_subcommand("evaluate")) return run_evaluate(evaluate);
+    if (app.got_subcommand("calibrate")) return run_calibrate(calibrate);
     if (app.got_subcommand("demo")) return run_demo(demo);
   } catch (const std::exception& e) {
     fmt::print(stderr, "stepcal: {}\n", e.what());
