@@ -1,0 +1,94 @@
+#include "sim_recording.hpp"
+
+#include <algorithm>
+#include <memory>
+#include <span>
+
+#include <fmt/core.h>
+
+#include "exit_codes.hpp"
+#include "input/xbus_samples.hpp"
+#include "stepcal/sim/imu_model.hpp"
+#include "stepcal/sim/sim_device.hpp"
+
+namespace stepcal::bench {
+
+namespace {
+
+// The constants of app/src/commands/sim.cpp (`stepcal sim --out`), so that these bytes
+// are those of the files a user would generate with the same seed.
+constexpr std::uint32_t kSimBaud = 921600;
+constexpr std::uint32_t kFootDeviceId = 0x00B42A01;
+constexpr std::uint32_t kPocketDeviceId = 0x00B42A02;
+constexpr std::uint16_t kRateHz = 100;
+
+std::vector<std::uint8_t> record(const sim::ImuTrajectory& trajectory, std::int64_t duration_ns, std::uint32_t device_id,
+                                 std::uint64_t seed, std::uint64_t stream) {
+  sim::SimulatedImu imu(trajectory, sim::ImuErrorModel::mtw(), seed, stream);
+  sim::SimDeviceConfig config;
+  config.device_id = device_id;
+  config.source = &imu;
+  config.baud = kSimBaud;
+  config.output_configuration = sim::SimDeviceConfig::default_output_configuration(kRateHz);
+  config.faults.seed = seed * 2 + stream;
+  config.power_up = sim::PowerUp::measurement;
+  sim::SimDevice device(config);
+  std::vector<std::uint8_t> bytes = device.mtb_header();
+  constexpr std::int64_t kStep = 1'000'000'000;
+  for (std::int64_t t = 0;; t += kStep) {
+    const std::int64_t now = std::min(t, duration_ns);
+    device.advance(now, bytes);
+    if (now >= duration_ns) break;
+  }
+  return bytes;
+}
+
+}  // namespace
+
+tl::expected<SimRecording, std::string> simulate_recording(const std::string& route_name, int user_number,
+                                                           std::uint64_t seed) {
+  auto route = sim::builtin_route(route_name);
+  if (!route) return tl::unexpected(route.error().message);
+  auto user = sim::user_preset(user_number);
+  if (!user) return tl::unexpected(user.error().message);
+  sim::WalkOptions options;
+  options.seed = seed;
+  auto walk = sim::make_walk(*route, *user, options);
+  if (!walk) return tl::unexpected(walk.error().message);
+
+  SimRecording r;
+  r.name = fmt::format("user {}, {}, seed {}", user_number, route_name, seed);
+  r.duration_s = static_cast<double>(walk->duration_ns()) * 1e-9;
+  for (const auto& s : walk->strides()) r.true_distance_m += s.length_m;
+  r.true_strides = static_cast<int>(walk->strides().size());
+  for (const auto& g : walk->gt_points()) {
+    nav::eval::GtPoint p;
+    p.id = g.id;
+    p.p_n = g.position_m;
+    p.stop_start_ns = g.stop_start_ns;
+    p.stop_end_ns = g.stop_end_ns;
+    r.points.push_back(std::move(p));
+  }
+  r.foot_mtb = record(walk->foot(), walk->duration_ns(), kFootDeviceId, seed, 1);
+  r.pocket_mtb = record(walk->thigh(), walk->duration_ns(), kPocketDeviceId, seed, 2);
+  return r;
+}
+
+app::SampleSource mtb_source(const std::string& name, const std::vector<std::uint8_t>& mtb) {
+  app::SampleSource src;
+  src.name = name;
+  src.read = [name, &mtb](const app::SampleSink& sink) -> tl::expected<app::SourceStats, app::AnalysisError> {
+    app::XbusSampleDecoder decoder(0.0, sink);
+    constexpr std::size_t kBlock = 1 << 16;  // as read_imu_mtb reads a file
+    for (std::size_t at = 0; at < mtb.size() && !decoder.stopped(); at += kBlock) {
+      decoder.feed(std::span(mtb).subspan(at, std::min(kBlock, mtb.size() - at)));
+    }
+    decoder.finish();
+    if (decoder.error()) return tl::unexpected(app::AnalysisError{app::kExitBadInput, name + ": " + *decoder.error()});
+    const auto stats = decoder.stats();
+    return app::SourceStats{stats.samples, fmt::format("{} MTData2 packets", stats.packets), {}};
+  };
+  return src;
+}
+
+}  // namespace stepcal::bench
