@@ -53,6 +53,7 @@ target_sources(stepcal_app_lib PRIVATE
 # as sample sources; the Xbus → sample conversion every reader shares.
 target_sources(stepcal_app_lib PRIVATE
   src/analysis/walk_analysis.cpp
+  src/analysis/sim_recording.cpp
   src/input/device_clock.cpp
   src/input/xbus_samples.cpp)
 

@@ -5,7 +5,7 @@
 #include <fmt/core.h>
 
 #include "analysis/walk_analysis.hpp"
-#include "sim_recording.hpp"
+#include "analysis/sim_recording.hpp"
 #include "stepcal/sim/user_model.hpp"
 
 namespace stepcal::bench {
@@ -17,11 +17,11 @@ namespace {
 constexpr int kUsers = 4;
 constexpr int kBuildingWalksPerUser = 2;  // as the paper's users walked the building twice
 
-tl::expected<app::PocketRun, std::string> analyse(const SimRecording& rec, app::AnalysisOptions options) {
+tl::expected<app::PocketRun, std::string> analyse(const app::SimRecording& rec, app::AnalysisOptions options) {
   options.points = rec.points;
   options.gt_name = rec.name + " (ground truth)";
-  auto run = app::analyse_walk(mtb_source(rec.name + " (pocket)", rec.pocket_mtb),
-                               mtb_source(rec.name + " (foot)", rec.foot_mtb), options);
+  auto run = app::analyse_walk(app::mtb_source(rec.name + " (pocket)", rec.pocket_mtb),
+                               app::mtb_source(rec.name + " (foot)", rec.foot_mtb), options);
   if (!run) return tl::unexpected(run.error().message);
   return std::move(*run);
 }
@@ -60,7 +60,7 @@ tl::expected<UserCalibration, std::string> calibrate_user(int user) {
   UserCalibration c;
   c.user = user;
   c.seed = PaperSeeds::calibration(user);
-  auto rec = simulate_recording("calibration", user, c.seed);
+  auto rec = app::simulate_recording("calibration", user, c.seed);
   if (!rec) return tl::unexpected(rec.error());
   const auto preset = sim::user_preset(user);
   c.true_slope_m_per_deg = preset->slope_m_per_deg;
@@ -84,7 +84,7 @@ tl::expected<BuildingWalk, std::string> evaluate_walk(const UserCalibration& use
   w.user = user.user;
   w.walk = walk_number;
   w.seed = PaperSeeds::building(user.user, walk_number);
-  auto rec = simulate_recording("building", user.user, w.seed);
+  auto rec = app::simulate_recording("building", user.user, w.seed);
   if (!rec) return tl::unexpected(rec.error());
   w.duration_s = rec->duration_s;
   w.true_distance_m = rec->true_distance_m;

@@ -14,7 +14,7 @@
 #include "stepcal/nav/eval/gt_points.hpp"
 #include "stepcal/sim/walker.hpp"
 
-namespace stepcal::bench {
+namespace stepcal::app {
 
 struct SimRecording {
   std::string name;  // e.g. "user 2, building, seed 22"
@@ -29,6 +29,6 @@ struct SimRecording {
 tl::expected<SimRecording, std::string> simulate_recording(const std::string& route, int user, std::uint64_t seed);
 
 // The recording's bytes of one IMU as an analysis source.
-app::SampleSource mtb_source(const std::string& name, const std::vector<std::uint8_t>& mtb);
+SampleSource mtb_source(const std::string& name, const std::vector<std::uint8_t>& mtb);
 
-}  // namespace stepcal::bench
+}  // namespace stepcal::app

@@ -1,4 +1,4 @@
-#include "sim_recording.hpp"
+#include "analysis/sim_recording.hpp"
 
 #include <algorithm>
 #include <memory>
@@ -11,7 +11,7 @@
 #include "stepcal/sim/imu_model.hpp"
 #include "stepcal/sim/sim_device.hpp"
 
-namespace stepcal::bench {
+namespace stepcal::app {
 
 namespace {
 
@@ -74,21 +74,21 @@ tl::expected<SimRecording, std::string> simulate_recording(const std::string& ro
   return r;
 }
 
-app::SampleSource mtb_source(const std::string& name, const std::vector<std::uint8_t>& mtb) {
-  app::SampleSource src;
+SampleSource mtb_source(const std::string& name, const std::vector<std::uint8_t>& mtb) {
+  SampleSource src;
   src.name = name;
-  src.read = [name, &mtb](const app::SampleSink& sink) -> tl::expected<app::SourceStats, app::AnalysisError> {
-    app::XbusSampleDecoder decoder(0.0, sink);
+  src.read = [name, &mtb](const SampleSink& sink) -> tl::expected<SourceStats, AnalysisError> {
+    XbusSampleDecoder decoder(0.0, sink);
     constexpr std::size_t kBlock = 1 << 16;  // as read_imu_mtb reads a file
     for (std::size_t at = 0; at < mtb.size() && !decoder.stopped(); at += kBlock) {
       decoder.feed(std::span(mtb).subspan(at, std::min(kBlock, mtb.size() - at)));
     }
     decoder.finish();
-    if (decoder.error()) return tl::unexpected(app::AnalysisError{app::kExitBadInput, name + ": " + *decoder.error()});
+    if (decoder.error()) return tl::unexpected(AnalysisError{kExitBadInput, name + ": " + *decoder.error()});
     const auto stats = decoder.stats();
-    return app::SourceStats{stats.samples, fmt::format("{} MTData2 packets", stats.packets), {}};
+    return SourceStats{stats.samples, fmt::format("{} MTData2 packets", stats.packets), {}};
   };
   return src;
 }
 
-}  // namespace stepcal::bench
+}  // namespace stepcal::app
