@@ -17,13 +17,14 @@ namespace {
 struct Dataset {
   std::string name, file, published;
   app::ImuCsvOptions csv;
+  std::optional<double> published_closure_m;
 };
 
 std::vector<Dataset> datasets() {
   std::vector<Dataset> d;
   // OpenShoe: no header, no time column; specific force [m/s²], rate [rad/s]; 819.2 Hz clock.
   Dataset os{"OpenShoe figure-8", "foot-ins/openshoe/OpenShoeDataSet.txt",
-             "returns to the start (within about 1 cm); about 75–80 m in 62 s", {}};
+             "returns to the start (within about 1 cm); about 75–80 m in 62 s", {}, {}};
   os.csv.columns = {"ax", "ay", "az", "gx", "gy", "gz"};
   os.csv.rate_hz = 819.2;
   d.push_back(os);
@@ -34,10 +35,11 @@ std::vector<Dataset> datasets() {
         std::pair<std::string, std::string>{"long_walk", "closed loop of about 60 m; x-io's own method: final "
                                                          "displacement 421 mm"}}) {
     Dataset x{fmt::format("x-io gait tracking, {}", walk == "short_walk" ? "short walk" : "long walk"),
-              "foot-ins/xio-gait-tracking/" + walk + ".csv", published, {}};
+              "foot-ins/xio-gait-tracking/" + walk + ".csv", published, {}, {}};
     x.csv.columns = {"t", "gx", "gy", "gz", "ax", "ay", "az"};
     x.csv.acc_scale = nav::kStandardGravityMps2;
     x.csv.gyr_scale = nav::kRadPerDeg;
+    x.published_closure_m = walk == "short_walk" ? 0.082 : 0.421;
     d.push_back(x);
   }
   return d;
@@ -68,6 +70,7 @@ tl::expected<std::vector<FootDatasetResult>, std::string> run_foot_datasets(cons
     res.name = d.name;
     res.file = d.file;
     res.published = d.published;
+    res.published_closure_m = d.published_closure_m;
     res.rate_hz = s.nominal_rate_hz;
     res.strides = s.strides;
     res.path_m = s.distance_m;

@@ -3,6 +3,7 @@
 // (copies of ../shared/data/foot-ins with their licences), read through the app's CSV
 // reader with the columns, units and rates of the datasets' READMEs, as
 // tests/nav_data/foot_datasets.hpp and `stepcal foot` read them.
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,7 @@ struct FootDatasetResult {
   std::string name;       // e.g. "x-io gait tracking, long walk"
   std::string file;       // under tests/data/
   std::string published;  // what the dataset's README states, in its words
+  std::optional<double> published_closure_m;  // a final displacement published with the data
   double rate_hz = 0.0;
   int strides = 0;
   double path_m = 0.0;        // Σ stride lengths

@@ -1,8 +1,11 @@
 #include "results_sections.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include <fmt/core.h>
+
+#include "paper_tables.hpp"
 
 namespace stepcal::bench {
 
@@ -11,6 +14,31 @@ namespace cal = nav::calibration;
 namespace {
 
 double mean_of(const PaperRun& run, cal::Mode m) { return run.e_d_m.at(m).mean; }
+
+// Mean e_d of one mode over one user's building walks.
+double user_mean(const PaperRun& run, int user, cal::Mode m) {
+  double sum = 0.0;
+  std::size_t n = 0;
+  for (const auto& w : run.walks) {
+    if (w.user != user) continue;
+    for (double e : w.modes.at(m).e_d_m) sum += e;
+    n += w.modes.at(m).e_d_m.size();
+  }
+  return n > 0 ? sum / static_cast<double>(n) : 0.0;
+}
+
+// Mean over one user's building walks of a per-walk value.
+template <class F>
+double user_walk_mean(const PaperRun& run, int user, F f) {
+  double sum = 0.0;
+  int n = 0;
+  for (const auto& w : run.walks) {
+    if (w.user != user) continue;
+    sum += f(w);
+    ++n;
+  }
+  return n > 0 ? sum / n : 0.0;
+}
 
 // Foot INS distance error over the building walks, [%]: min, max.
 std::pair<double, double> foot_error_range(const PaperRun& run) {
@@ -23,57 +51,169 @@ std::pair<double, double> foot_error_range(const PaperRun& run) {
   return {lo, hi};
 }
 
+// Δθ of the counted strides, mean per building walk: min, max.
+std::pair<double, double> amplitude_range(const PaperRun& run) {
+  double lo = INFINITY, hi = -INFINITY;
+  for (const auto& w : run.walks) {
+    lo = std::min(lo, w.modes.at(cal::Mode::hybrid).amplitude_mean_deg);
+    hi = std::max(hi, w.modes.at(cal::Mode::hybrid).amplitude_mean_deg);
+  }
+  return {lo, hi};
+}
+
+// Users whose building walks' mean Δθ lies below their calibration walk's 10th percentile.
+int users_below_p10(const PaperRun& run) {
+  int n = 0;
+  for (const auto& c : run.calibrations) {
+    const double deg = user_walk_mean(
+        run, c.user, [](const BuildingWalk& w) { return w.modes.at(cal::Mode::hybrid).amplitude_mean_deg; });
+    if (deg < c.result.quality.amplitude_p10_deg) ++n;
+  }
+  return n;
+}
+
+std::pair<double, double> convergence_range(const PaperRun& run) {
+  double lo = INFINITY, hi = -INFINITY;
+  for (const auto& w : run.walks) {
+    if (const auto& c = w.modes.at(cal::Mode::hybrid).converged_after_s) {
+      lo = std::min(lo, *c);
+      hi = std::max(hi, *c);
+    }
+  }
+  return {lo, hi};
+}
+
+void magnitudes(std::string& md, const PaperRun& run) {
+  const auto [foot_lo, foot_hi] = foot_error_range(run);
+  double ratio_lo = INFINITY, ratio_hi = 0.0;
+  for (const auto& row : paper::kTable3) {
+    const double r = row.e_d_mean_m / mean_of(run, row.mode);
+    ratio_lo = std::min(ratio_lo, r);
+    ratio_hi = std::max(ratio_hi, r);
+  }
+  md += fmt::format(
+      "- **Our mean e_d are {:.0f}–{:.0f} times smaller than the paper's (per mode).** The walks are simulated, and the simulator leaves "
+      "out most of what makes a real pocket INS err: (1) each stride obeys s = a·Δθ + b + e exactly, with e white "
+      "(σ = 3 cm) and 2 % stride-length variability — no slope that bends with speed, no gait that changes with "
+      "fatigue, doors, corners or other people; (2) both IMUs are rigidly fixed to the thigh and the foot for the "
+      "whole walk — no sensor moving in the pocket or slipping on the thigh, which moves b within and between "
+      "walks (the paper's Fig. 2, and its reason for the hybrid mode); (3) the foot INS that calibrates the "
+      "model is almost exact here (distance within {:+.2f} % … {:+.2f} % of the truth on the building walks, "
+      "against the ≤ 20 cm per stride the paper allows for its foot INS, §2.1.2), so offset, full and hybrid "
+      "learn nearly the true stride lengths; (4) the sensor model leaves out g-sensitivity, temperature and "
+      "non-linearity (docs/sim-imu-model.md). The paper's standard deviations are larger than its means, i.e. "
+      "a heavy tail of large errors; it does not say which pairs those are, and the simulator has no cause for "
+      "them, so our distributions have no such tail.\n",
+      ratio_lo, ratio_hi, foot_lo, foot_hi);
+}
+
+void heading_and_height(std::string& md, const PaperRun& run) {
+  md += fmt::format(
+      "- **e_ψ is {:.1f}° here against the paper's 57–61°.** e_ψ measures heading drift between consecutive "
+      "points (after aligning the first pair). The simulated gyro has MTw-grade errors (in-run bias stability "
+      "10 °/h, turn-on bias σ 0.1 °/s), and the pocket INS re-estimates the gyro bias at every stop — the "
+      "building route stops at a point every ~40 s — so the heading drifts by a few degrees in a walk. The real "
+      "walks of the paper drifted by tens of degrees: real gyro biases change with temperature and motion, "
+      "the thigh IMU shifts in the pocket (its yaw about the vertical changes with it), and the paper's pocket "
+      "INS is a different implementation, whose bias handling we do not know. As in the paper, e_ψ is the same "
+      "for every mode (the step-length model does not touch the heading): {:.2f}–{:.2f}° over our five modes.\n",
+      run.e_psi_deg.at(cal::Mode::full).mean, std::min({run.e_psi_deg.at(cal::Mode::universal).mean,
+                                                         run.e_psi_deg.at(cal::Mode::manual).mean,
+                                                         run.e_psi_deg.at(cal::Mode::offset).mean,
+                                                         run.e_psi_deg.at(cal::Mode::full).mean,
+                                                         run.e_psi_deg.at(cal::Mode::hybrid).mean}),
+      std::max({run.e_psi_deg.at(cal::Mode::universal).mean, run.e_psi_deg.at(cal::Mode::manual).mean,
+                run.e_psi_deg.at(cal::Mode::offset).mean, run.e_psi_deg.at(cal::Mode::full).mean,
+                run.e_psi_deg.at(cal::Mode::hybrid).mean}));
+  md += fmt::format(
+      "- **e_h is {:.3f} m/m here against 0.6 ± 1.4 m/m**, the same for every mode as in the paper (height comes "
+      "from stair cycles, not from the step-length model). The pocket INS climbs one riser per stair step; the "
+      "simulator's stairs are exactly the pocket INS's default stairs (riser 0.175 m, the paper's 3.5 m per "
+      "floor in 20 risers) and every flight has the same 10 steps, so height errors come only from a stair step "
+      "counted as level or the reverse. Real stairs vary, people take two steps at once or pause on landings, "
+      "and the paper's e_h of 0.6 m per metre of height change (with a std of 1.4) says its stair detection "
+      "often failed.\n",
+      run.e_h.at(cal::Mode::full).mean);
+}
+
+void ranks(std::string& md, const PaperRun& run) {
+  const double u4_deg =
+      user_walk_mean(run, 4, [](const BuildingWalk& w) { return w.modes.at(cal::Mode::hybrid).amplitude_mean_deg; });
+  const auto& u4 = run.calibrations[3];
+  const double universal_m = 0.05 * u4_deg - 0.6;
+  const double true_m = u4.true_slope_m_per_deg * u4_deg + u4.true_offset_m;
+  md += fmt::format(
+      "- **Universal is the worst mode, as in the paper** ({:.2f} m; paper 12.6 m), and by user it is as large "
+      "as the user's model is far from a = 0.05, b = −0.6 m at the Δθ walked: user 2 (0.0523, −0.7, almost "
+      "universal) {:.2f} m, user 3 {:.2f} m, user 1 {:.2f} m, user 4 {:.2f} m (at user 4's Δθ of {:.1f}° the "
+      "universal model makes the strides {:.0f} % too long). The paper's users are not published beyond Table 2, so its "
+      "pairs' lengths and speeds, which scale this error, are not known to us.\n",
+      mean_of(run, cal::Mode::universal), user_mean(run, 2, cal::Mode::universal),
+      user_mean(run, 3, cal::Mode::universal), user_mean(run, 1, cal::Mode::universal),
+      user_mean(run, 4, cal::Mode::universal), u4_deg, 100.0 * (universal_m / true_m - 1.0));
+  md += fmt::format(
+      "- **Manual is not the best mode here (paper: best, 3.4 m); it ranks behind offset ({:.2f} m against "
+      "{:.2f} m).** Our manual mode keeps the universal slope (../shared/design.md; the paper does not say which "
+      "slope its manual calibration used) and fits b once over every level cycle of the walk — bout starts, "
+      "turns and the short strides into and out of each stop included — from the walk's exact true distance. "
+      "With a slope that is not the user's, one b cannot fit strides of different Δθ: it is right on average "
+      "over the whole walk and wrong on the straight corridors between points. The offset mode's Eq. 2 also "
+      "keeps a = 0.05 but counts only steady level strides (no bout starts, no turns > 20°) and keeps "
+      "running, so its b fits the strides that make up the point-to-point distances. Manual loses most for "
+      "user 1, whose slope is farthest from 0.05 ({:.2f} m against offset's {:.2f} m). The paper's explanation "
+      "of why manual won there — the automatic modes inherit the foot INS's errors — has little weight here "
+      "because our foot INS is nearly exact.\n",
+      mean_of(run, cal::Mode::manual), mean_of(run, cal::Mode::offset), user_mean(run, 1, cal::Mode::manual),
+      user_mean(run, 1, cal::Mode::offset));
+  const double b_gap_cm = 100.0 * user_walk_mean(run, 2, [&](const BuildingWalk& w) {
+                            return std::abs(w.modes.at(cal::Mode::hybrid).offset_m -
+                                            run.calibrations[1].result.model.offset_m);
+                          });
+  md += fmt::format(
+      "- **Hybrid beats full here ({:.2f} m against {:.2f} m; paper: full 4.0 m, hybrid 4.7 m).** Full uses "
+      "the calibration walk's a and b; the building walks are walked at 4.5 km/h, slower than any part of the "
+      "calibration walk (5–7 km/h), so their Δθ ({:.0f}–{:.0f}°, per-walk table) is below the calibration walk's "
+      "10th percentile for {} of the {} users and full extrapolates its line there, where the fit's slope error moves b by a "
+      "centimetre or so (user 2: the building walks' own b differs from the calibration's by {:.1f} cm on "
+      "average, about {:.1f} m over a 40 m corridor). Hybrid re-estimates b on each walk at the walk's own Δθ "
+      "with the user's slope and so absorbs that. In the paper, full came first; with real data Eq. 2 at the "
+      "start of a walk learns b from a foot INS with errors of its own over the first minutes only, and the "
+      "paper's hybrid converged in about 2 min; ours converges in {:.0f}–{:.0f} s (SE(b) ≤ 1 cm after at least "
+      "30 counted strides) because the simulated residuals are small and uncorrelated.\n",
+      mean_of(run, cal::Mode::hybrid), mean_of(run, cal::Mode::full), amplitude_range(run).first,
+      amplitude_range(run).second, users_below_p10(run), run.calibrations.size(), b_gap_cm, b_gap_cm * 0.01 * 40.0 / 1.4,
+      convergence_range(run).first, convergence_range(run).second);
+  double slope_err = 0.0, offset_err = 0.0, r2_min = 1.0;
+  for (const auto& c : run.calibrations) {
+    slope_err = std::max(slope_err, std::abs(c.result.model.slope_m_per_deg / c.true_slope_m_per_deg - 1.0));
+    offset_err = std::max(offset_err, std::abs(c.result.model.offset_m - c.true_offset_m));
+    r2_min = std::min(r2_min, c.result.quality.r2);
+  }
+  md += fmt::format(
+      "- **Full calibration finds the true parameters** (Table 2 above: slopes within {:.1f} %, offsets within "
+      "{:.1f} cm, R² ≥ {:.3f}), as it should when the walker follows the model; the paper could not know its "
+      "users' true parameters and reports only its estimates.\n",
+      100.0 * slope_err, 100.0 * offset_err, r2_min);
+  double walk_s = 0.0;
+  int points = 0;
+  for (const auto& w : run.walks) {
+    walk_s += w.duration_s;
+    points += w.points;
+  }
+  md += fmt::format(
+      "- **Fewer point pairs.** The paper has 295 points over 3 h 20 min; we have {} walks with {} points in all "
+      "({} pairs, {:.0f} min). Pairs across a staircase measure the track's shape through the stair turn as "
+      "well as its scale, the same in both (Eq. 6 compares straight-line distances).\n\n",
+      run.walks.size(), points, run.e_d_m.at(cal::Mode::full).n, walk_s / 60.0);
+}
+
 }  // namespace
 
 void append_differences(std::string& md, const PaperRun& run) {
   md += "### Where and why this differs from the paper\n\n";
-  const auto [foot_lo, foot_hi] = foot_error_range(run);
-  md += fmt::format(
-      "- **The walks are simulated.** The simulator's walker follows s = a·Δθ + b + e exactly, with e white "
-      "(σ = 3 cm) and 2 % stride-length variability; its sensors are fixed rigidly to the thigh and the foot "
-      "for the whole walk. It does not model a sensor moving in the pocket or slipping on the thigh (which moves "
-      "the offset b within and between walks, the paper's Fig. 2 and its reason for the hybrid mode), gait that "
-      "changes with fatigue, corridors, doors or people, or a slope that changes with speed beyond the linear "
-      "model. Every source of error the paper names beyond the step-length model is therefore smaller here, and "
-      "so are all our e_d.\n");
-  md += fmt::format(
-      "- **The foot INS is nearly perfect on these walks** (distance within {:+.2f} % … {:+.2f} % of the truth on "
-      "the building walks), far better than the ≤ 20 cm per stride the paper allows for its foot INS (§2.1.2). "
-      "Calibration from the foot INS inherits its error, so offset, full and hybrid sit close to the truth.\n",
-      foot_lo, foot_hi);
-  md += fmt::format(
-      "- **e_ψ is small** ({:.1f}° here against the paper's 57–61°). The paper's pocket INS had real gyro drift "
-      "over 15–20 min and a magnetically disturbed building; the simulated MTw-grade gyro (bias stability of "
-      "~10 °/h, turn-on bias re-estimated at every stop) drifts by a few degrees per walk. The paper's large e_ψ "
-      "is mostly heading drift, which the calibration cannot change: its e_ψ is the same for every mode, and so "
-      "is ours.\n",
-      run.e_psi_deg.at(cal::Mode::full).mean);
-  md += fmt::format(
-      "- **e_h is small** ({:.3f} m/m against 0.6 ± 1.4 m/m). Our pocket INS counts stair cycles and climbs one "
-      "riser per step (the simulator's stairs have exactly the stair model's riser, 0.175 m, and every flight "
-      "the same 10 steps); the paper's real stairs, landings and misdetected stair steps give far larger height "
-      "errors. e_h does not depend on the step-length model, here as in the paper.\n",
-      run.e_h.at(cal::Mode::full).mean);
-  md += fmt::format(
-      "- **Universal is the worst mode, as in the paper** ({:.2f} m here, 12.6 m there): with a = 0.05 and "
-      "b = −0.6 m the steps of user 1 (a = 0.0288, b = 0.1) and the offsets of the others are off by centimetres "
-      "per stride, which adds up over the 40 m corridors. Our universal error is smaller because the simulated "
-      "users' speeds stay within a narrow band (4.5 km/h on the building route) and no other error adds to it.\n",
-      mean_of(run, cal::Mode::universal));
-  md += fmt::format(
-      "- **Manual against the automatic modes.** Our manual b is computed on the evaluated walk itself from its "
-      "exact true distance, an in-sample calibration, so it is an upper bound of what a manual calibration can "
-      "reach (the paper's manual calibration, [15], was also done for each user and came out best, 3.4 m). Here "
-      "manual gives {:.2f} m, offset {:.2f} m, full {:.2f} m, hybrid {:.2f} m. With the universal slope, manual "
-      "and offset differ only in how b is found (a known total distance against the foot INS's strides); the "
-      "full and hybrid modes also have the user's slope, which matters for user 1, whose slope is far from the "
-      "universal one, whenever the speed differs from the speed at which b was fitted.\n",
-      mean_of(run, cal::Mode::manual), mean_of(run, cal::Mode::offset), mean_of(run, cal::Mode::full),
-      mean_of(run, cal::Mode::hybrid));
-  md += "- **Fewer, simpler point pairs.** The paper has 295 points over 3 h 20 min of four real users; we "
-        "have 8 simulated walks of the same route plan. The building route's points are joined partly through "
-        "turns and stairs; e_d compares straight-line distances between consecutive points, as the paper's "
-        "Eq. 6 does, so a pair across a staircase measures the track's shape as well as its scale.\n\n";
+  magnitudes(md, run);
+  heading_and_height(md, run);
+  ranks(md, run);
 }
 
 void append_real_data(std::string& md, const std::vector<FootDatasetResult>& foot) {
@@ -89,12 +229,29 @@ void append_real_data(std::string& md, const std::vector<FootDatasetResult>& foo
                       f.rate_hz, f.duration_s, f.strides, f.path_m, f.closure_m, f.closure_3d_m,
                       f.path_m > 0 ? 100.0 * f.closure_m / f.path_m : 0.0, f.published);
   }
-  md += "\nThe published figures are the datasets' own: OpenShoe states the loop's length and that it closes; x-io "
-        "states the final displacement its own simple method reaches (a different algorithm on the same data). The "
-        "foot INS literature puts good foot INS at 0.3–1 % of the distance on level loops "
-        "(`../shared/reference/navigation.md`). Height is not constrained by a ZUPT, which is why the 3-D closure "
-        "is larger than the horizontal one. Tests that assert these bounds: "
-        "`ctest --test-dir build/dev -R foot_datasets -V` (tests/nav_data/test_foot_datasets.cpp).\n\n";
+  double lo = INFINITY, hi = -INFINITY;
+  for (const auto& f : foot) {
+    lo = std::min(lo, 100.0 * f.closure_m / f.path_m);
+    hi = std::max(hi, 100.0 * f.closure_m / f.path_m);
+  }
+  md += fmt::format(
+      "\nThe published figures are the datasets' own: OpenShoe states the loop's length and that it closes; x-io "
+      "states the final displacement its own simple method reaches (a different algorithm on the same data). The "
+      "foot INS literature puts good foot INS at 0.3–1 % of the distance on level loops "
+      "(`../shared/reference/navigation.md`); our horizontal closures are {:.2f}–{:.2f} % of the path. The 3-D "
+      "closure adds the height error at the end of these level walks, for which the foot INS has no reference "
+      "but the ZUPTs. x-io does not say whether its final displacement is horizontal or 3-D, so both of ours "
+      "stand beside it:",
+      lo, hi);
+  std::string sep = " ";
+  for (const auto& f : foot) {
+    if (!f.published_closure_m) continue;
+    md += fmt::format("{}{}: {:.3f} m horizontal, {:.3f} m 3-D against x-io's {:.3f} m", sep, f.name, f.closure_m,
+                      f.closure_3d_m, *f.published_closure_m);
+    sep = "; ";
+  }
+  md += ". Tests that assert bounds on these walks: `ctest --test-dir build/dev -R foot_datasets -V` "
+        "(tests/nav_data/test_foot_datasets.cpp).\n\n";
 }
 
 void append_regression_guard(std::string& md) {
