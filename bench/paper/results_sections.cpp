@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <fmt/core.h>
 
@@ -10,6 +11,8 @@
 namespace stepcal::bench {
 
 namespace cal = nav::calibration;
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
 
 namespace {
 
@@ -42,7 +45,7 @@ double user_walk_mean(const PaperRun& run, int user, F f) {
 
 // Foot INS distance error over the building walks, [%]: min, max.
 std::pair<double, double> foot_error_range(const PaperRun& run) {
-  double lo = INFINITY, hi = -INFINITY;
+  double lo = kInf, hi = -kInf;
   for (const auto& w : run.walks) {
     const double e = 100.0 * (w.foot_distance_m - w.true_distance_m) / w.true_distance_m;
     lo = std::min(lo, e);
@@ -53,7 +56,7 @@ std::pair<double, double> foot_error_range(const PaperRun& run) {
 
 // Δθ of the counted strides, mean per building walk: min, max.
 std::pair<double, double> amplitude_range(const PaperRun& run) {
-  double lo = INFINITY, hi = -INFINITY;
+  double lo = kInf, hi = -kInf;
   for (const auto& w : run.walks) {
     lo = std::min(lo, w.modes.at(cal::Mode::hybrid).amplitude_mean_deg);
     hi = std::max(hi, w.modes.at(cal::Mode::hybrid).amplitude_mean_deg);
@@ -73,7 +76,7 @@ int users_below_p10(const PaperRun& run) {
 }
 
 std::pair<double, double> convergence_range(const PaperRun& run) {
-  double lo = INFINITY, hi = -INFINITY;
+  double lo = kInf, hi = -kInf;
   for (const auto& w : run.walks) {
     if (const auto& c = w.modes.at(cal::Mode::hybrid).converged_after_s) {
       lo = std::min(lo, *c);
@@ -85,7 +88,7 @@ std::pair<double, double> convergence_range(const PaperRun& run) {
 
 void magnitudes(std::string& md, const PaperRun& run) {
   const auto [foot_lo, foot_hi] = foot_error_range(run);
-  double ratio_lo = INFINITY, ratio_hi = 0.0;
+  double ratio_lo = kInf, ratio_hi = 0.0;
   for (const auto& row : paper::kTable3) {
     const double r = row.e_d_mean_m / mean_of(run, row.mode);
     ratio_lo = std::min(ratio_lo, r);
@@ -229,7 +232,7 @@ void append_real_data(std::string& md, const std::vector<FootDatasetResult>& foo
                       f.rate_hz, f.duration_s, f.strides, f.path_m, f.closure_m, f.closure_3d_m,
                       f.path_m > 0 ? 100.0 * f.closure_m / f.path_m : 0.0, f.published);
   }
-  double lo = INFINITY, hi = -INFINITY;
+  double lo = kInf, hi = -kInf;
   for (const auto& f : foot) {
     lo = std::min(lo, 100.0 * f.closure_m / f.path_m);
     hi = std::max(hi, 100.0 * f.closure_m / f.path_m);
