@@ -89,6 +89,10 @@ std::pair<double, double> convergence_range(const PaperRun& run) {
 void magnitudes(std::string& md, const PaperRun& run) {
   const auto [foot_lo, foot_hi] = foot_error_range(run);
   double ratio_lo = kInf, ratio_hi = 0.0;
+  int q3_above = 0;
+  for (cal::Mode m : cal::kAllModes) {
+    if (run.e_d_m.at(m).q3 > run.e_d_m.at(m).mean) ++q3_above;
+  }
   for (const auto& row : paper::kTable3) {
     const double r = row.e_d_mean_m / mean_of(run, row.mode);
     ratio_lo = std::min(ratio_lo, r);
@@ -105,9 +109,10 @@ void magnitudes(std::string& md, const PaperRun& run) {
       "against the ≤ 20 cm per stride the paper allows for its foot INS, §2.1.2), so offset, full and hybrid "
       "learn nearly the true stride lengths; (4) the sensor model leaves out g-sensitivity, temperature and "
       "non-linearity (docs/sim-imu-model.md). The paper's standard deviations are larger than its means, i.e. "
-      "a heavy tail of large errors; it does not say which pairs those are, and the simulator has no cause for "
-      "them, so our distributions have no such tail.\n",
-      ratio_lo, ratio_hi, foot_lo, foot_hi);
+      "a heavy tail of large errors (its Q3 is below its mean for manual, full and hybrid); it does not say which "
+      "pairs those are, and the simulator has no cause for them: our Q3 is above the mean in {} of the 5 "
+      "modes.\n",
+      ratio_lo, ratio_hi, foot_lo, foot_hi, q3_above);
 }
 
 void heading_and_height(std::string& md, const PaperRun& run) {
@@ -182,7 +187,8 @@ void ranks(std::string& md, const PaperRun& run) {
       "with the user's slope and so absorbs that. In the paper, full came first; with real data Eq. 2 at the "
       "start of a walk learns b from a foot INS with errors of its own over the first minutes only, and the "
       "paper's hybrid converged in about 2 min; ours converges in {:.0f}–{:.0f} s (SE(b) ≤ 1 cm after at least "
-      "30 counted strides) because the simulated residuals are small and uncorrelated.\n",
+      "30 counted strides) because the simulated residuals are small and uncorrelated. Offset stays behind full "
+      "and hybrid, as in the paper: its universal slope is not the users'.\n",
       mean_of(run, cal::Mode::hybrid), mean_of(run, cal::Mode::full), amplitude_range(run).first,
       amplitude_range(run).second, users_below_p10(run), run.calibrations.size(), b_gap_cm, b_gap_cm * 0.01 * 40.0 / 1.4,
       convergence_range(run).first, convergence_range(run).second);

@@ -28,7 +28,8 @@ struct SimRecording {
 // Generates the walk of `route` ("calibration", "building", ...) for preset user 1..4.
 tl::expected<SimRecording, std::string> simulate_recording(const std::string& route, int user, std::uint64_t seed);
 
-// The recording's bytes of one IMU as an analysis source.
+// The recording's bytes of one IMU as an analysis source (`mtb` is referenced: it must
+// outlive the source).
 SampleSource mtb_source(const std::string& name, const std::vector<std::uint8_t>& mtb);
 
 }  // namespace stepcal::app
