@@ -45,6 +45,7 @@ target_link_libraries(stepcal_app_lib PUBLIC stepcal::nav_calibration stepcal::n
 # as sample sources; the Xbus → sample conversion every reader shares.
 target_sources(stepcal_app_lib PRIVATE
   src/analysis/walk_analysis.cpp
+  src/analysis/sim_recording.cpp
   src/input/device_clock.cpp
   src/input/xbus_samples.cpp)
 
