@@ -86,10 +86,10 @@ Usage finish(Running& r) {
   return u;
 }
 
-Usage run(const std::string& exe, const std::vector<std::string>& args, const char* what) {
+Usage run(const std::string& exe, const std::vector<std::string>& args, const char* what, int also_ok = 0) {
   Running r = spawn(exe, args, false);
   Usage u = finish(r);
-  if (u.exit_code != 0) {
+  if (u.exit_code != 0 && u.exit_code != also_ok) {
     std::fprintf(stderr, "bench_end_to_end: %s failed (exit %d)\n", what, u.exit_code);
     std::exit(1);
   }
@@ -114,7 +114,7 @@ double walk_seconds(const std::filesystem::path& truth_dir) {
 }
 
 std::string row(const char* step, const Usage& u, double walk_s) {
-  return fmt::format("| {} | {:.2f} s | {:.2f} s | {:.1f} % | {:.0f} MiB | {:.0f}× |\n", step, u.wall_s, u.cpu_s,
+  return fmt::format("| {} | {:.2f} s | {:.2f} s | {:.3f} % | {:.0f} MiB | {:.0f}× |\n", step, u.wall_s, u.cpu_s,
                      100.0 * u.cpu_s / walk_s, static_cast<double>(u.max_rss_kib) / 1024.0, walk_s / u.wall_s);
 }
 
@@ -141,7 +141,9 @@ int main(int argc, char** argv) {
   const auto mtb_bytes = fs::file_size(fs::path(w) / "foot.mtb") + fs::file_size(fs::path(w) / "pocket.mtb");
   run(exe, {"users", "add", "bench"}, "users add");
   const Usage imp = run(exe, {"import", "--user", "bench", "--foot", w + "/foot.mtb", "--pocket", w + "/pocket.mtb"}, "import");
-  const Usage cal = run(exe, {"calibrate", "--walk", "1"}, "calibrate");
+  // The building walk is at one speed: the fit is (rightly) not trusted, exit 1; the
+  // work is the same.
+  const Usage cal = run(exe, {"calibrate", "--walk", "1"}, "calibrate", 1);
   const Usage proc = run(exe, {"process", "--walk", "1", "--mode", "all"}, "process");
   const Usage eval = run(exe, {"evaluate", "--walk", "1", "--gt", w + "/gt_points.csv", "--mode", "all"}, "evaluate");
 
@@ -159,7 +161,7 @@ int main(int argc, char** argv) {
              user, seed, walk_s / 60.0, static_cast<double>(mtb_bytes) * 1e-6);
   fmt::print("| step | wall | CPU | CPU / walk time | peak memory | × real time |\n|---|---:|---:|---:|---:|---:|\n");
   fmt::print("{}", row("`stepcal import` (two .mtb files → walk chunks)", imp, walk_s));
-  fmt::print("{}", row("`stepcal calibrate --walk` (both INS, full fit, profile stored)", cal, walk_s));
+  fmt::print("{}", row("`stepcal calibrate --walk` (both INS, full fit and verdict)", cal, walk_s));
   fmt::print("{}", row("`stepcal process --mode all` (raw chunks → both INS → five modes, results stored)", proc, walk_s));
   fmt::print("{}", row("`stepcal evaluate --mode all` (the same plus matching the stops and the metrics)", eval, walk_s));
   fmt::print("{}", row("`stepcal record` (two sessions over ptys, live INS, raw chunks; as fast as read)", rec, walk_s));
