@@ -14,6 +14,7 @@ cpu=$(sed -n 's/^model name[[:space:]]*: //p' /proc/cpuinfo | head -1)
 cores=$(nproc)
 mem=$(awk '/MemTotal/ {printf "%.0f GiB", $2/1048576}' /proc/meminfo)
 compiler=$(c++ --version | head -1)
+load=$(cut -d' ' -f1-3 /proc/loadavg)
 decode=$(build/bench/bench/bench_xbus_decode "$mib")
 sim=$(build/bench/bench/bench_sim calibration)
 device=$(build/bench/bench/bench_device_latency 10)
@@ -32,7 +33,9 @@ measured in the same run on the same machine.
 Machine: ${cpu:-unknown CPU}, ${cores} cores, ${mem} RAM; ${compiler}; Release build
 (-O3). Generated $(date -u +%Y-%m-%d) by \`bench/run.sh ${mib}\`. The machine is a shared
 virtual one: repeated runs differ by up to about 20 % (for example the foot INS measured
-1.56–1.81 M samples/s and the pocket INS 5.7–7.9 M samples/s on 2026-12-17).
+1.56–1.81 M samples/s and the pocket INS 5.7–7.9 M samples/s on 2026-12-17). Load average
+when this run started (1, 5, 15 min): ${load}; other work on the machine lowers every figure,
+the limits beside them included.
 
 ## Xbus decoding (drivers/xbus)
 
