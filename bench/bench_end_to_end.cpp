@@ -2,7 +2,8 @@
 // walk's raw .mtb files imported into a fresh database, then `stepcal process --mode all`
 // and `stepcal evaluate --mode all` (raw bytes → both INS → every calibration mode →
 // the paper's table), and a live `stepcal record` of the same walk served on
-// pseudo-terminals as fast as it is read. Each command runs as a child process; its
+// pseudo-terminals as fast as it is read, and one minute of it at real time. Each command
+// runs as a child process; its
 // wall time, CPU time (user + system) and peak resident memory come from wait4().
 //   bench_end_to_end STEPCAL_EXE [USER] [SEED]
 // Prints a Markdown table for docs/performance.md.
@@ -156,6 +157,17 @@ int main(int argc, char** argv) {
   ::kill(sim.pid, SIGINT);
   const Usage sim_usage = finish(sim);
 
+  // At real time the cost is per packet wake-up, not per byte: one minute of a walk served
+  // at the wall clock's pace, recorded as a user records.
+  constexpr double kRealtimeS = 60.0;
+  Running live = spawn(exe, {"sim", "--route", "building", "--user", user, "--seed", seed, "--pty", "--realtime"}, true);
+  const std::string live_foot = read_line(live.out_fd), live_pocket = read_line(live.out_fd);
+  const Usage rec_rt = run(exe, {"record", "--user", "bench", "--foot", live_foot, "--pocket", live_pocket, "--duration",
+                                 fmt::format("{:.0f}", kRealtimeS)},
+                           "record (real time)");
+  ::kill(live.pid, SIGINT);
+  finish(live);
+
   fmt::print("Walk: the simulated `building` route (user {}, seed {}), {:.1f} min, two IMUs at 100 Hz, {:.1f} MB of raw "
              "Xbus.\n\n",
              user, seed, walk_s / 60.0, static_cast<double>(mtb_bytes) * 1e-6);
@@ -166,6 +178,8 @@ int main(int argc, char** argv) {
   fmt::print("{}", row("`stepcal evaluate --mode all` (the same plus matching the stops and the metrics)", eval, walk_s));
   fmt::print("{}", row("`stepcal record` (two sessions over ptys, live INS, raw chunks; as fast as read)", rec, walk_s));
   fmt::print("{}", row("`stepcal sim --pty` (the simulated devices serving it; not stepcal's cost)", sim_usage, walk_s));
+  fmt::print("{}", row("`stepcal record` at real time (the first minute of the walk at the wall clock's pace)", rec_rt,
+                       rec_rt.wall_s));
   std::error_code ec;
   fs::remove_all(dir, ec);
   return 0;

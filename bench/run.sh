@@ -101,9 +101,10 @@ ${pocket}
 A whole two-IMU walk through the stepcal program as separate commands, each a child
 process measured by wait4(): wall time, CPU time (user + system), peak resident memory
 (max RSS). "CPU / walk time" is the share of one core the step costs per second of
-walking, so a live recording of the walk at real time costs that share of a core (the
-limit is 100 %). The recording row replays the walk as fast as the simulated devices can
-be read over two pseudo-terminals; the simulator's own cost is listed apart. Command:
+walking (the limit is 100 %). The first recording row replays the walk as fast as the
+simulated devices can be read over two pseudo-terminals (the simulator's own cost is
+listed apart); the last one records a minute at the wall clock's pace, as a user does,
+where every packet wakes the program up: that row is the real cost of recording. Command:
 \`build/bench/bench/bench_end_to_end build/bench/app/stepcal 4 11\`.
 
 ${end_to_end}
