@@ -2,6 +2,7 @@
 // scaling for maps, escaping, and the evaluation figures of a small hand-made run.
 #include <doctest/doctest.h>
 
+#include <limits>
 #include <regex>
 #include <string>
 
@@ -97,7 +98,7 @@ TEST_CASE("non-finite values leave gaps, never NaN in the document") {
   Chart c;
   Series s;
   s.x = {0, 1, std::nan(""), 3, 4};
-  s.y = {0, 1, 2, 3, INFINITY};
+  s.y = {0, 1, 2, 3, std::numeric_limits<double>::infinity()};
   c.series = {s};
   const std::string svg = render_svg(c);
   CHECK(svg.find("nan") == std::string::npos);
