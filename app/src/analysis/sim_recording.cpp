@@ -8,6 +8,7 @@
 
 #include "exit_codes.hpp"
 #include "input/xbus_samples.hpp"
+#include "simulated/simulated_pair.hpp"
 #include "stepcal/sim/imu_model.hpp"
 #include "stepcal/sim/sim_device.hpp"
 
@@ -15,31 +16,14 @@ namespace stepcal::app {
 
 namespace {
 
-// The constants of app/src/commands/sim.cpp (`stepcal sim --out`), so that these bytes
-// are those of the files a user would generate with the same seed.
-constexpr std::uint32_t kSimBaud = 921600;
-constexpr std::uint32_t kFootDeviceId = 0x00B42A01;
-constexpr std::uint32_t kPocketDeviceId = 0x00B42A02;
 constexpr std::uint16_t kRateHz = 100;
 
-std::vector<std::uint8_t> record(const sim::ImuTrajectory& trajectory, std::int64_t duration_ns, std::uint32_t device_id,
-                                 std::uint64_t seed, std::uint64_t stream) {
-  sim::SimulatedImu imu(trajectory, sim::ImuErrorModel::mtw(), seed, stream);
-  sim::SimDeviceConfig config;
-  config.device_id = device_id;
-  config.source = &imu;
-  config.baud = kSimBaud;
-  config.output_configuration = sim::SimDeviceConfig::default_output_configuration(kRateHz);
-  config.faults.seed = seed * 2 + stream;
-  config.power_up = sim::PowerUp::measurement;
-  sim::SimDevice device(config);
-  std::vector<std::uint8_t> bytes = device.mtb_header();
-  constexpr std::int64_t kStep = 1'000'000'000;
-  for (std::int64_t t = 0;; t += kStep) {
-    const std::int64_t now = std::min(t, duration_ns);
-    device.advance(now, bytes);
-    if (now >= duration_ns) break;
-  }
+std::vector<std::uint8_t> record(const SimulatedRole& role, const sim::ImuTrajectory& trajectory, std::int64_t duration_ns,
+                                 std::uint64_t seed) {
+  sim::SimulatedImu imu(trajectory, sim::ImuErrorModel::mtw(), seed, role.stream);
+  std::vector<std::uint8_t> bytes;
+  write_mtb(simulated_device_config(role, &imu, seed, kRateHz), duration_ns,
+            [&bytes](std::span<const std::uint8_t> b) { bytes.insert(bytes.end(), b.begin(), b.end()); });
   return bytes;
 }
 
@@ -69,8 +53,8 @@ tl::expected<SimRecording, std::string> simulate_recording(const std::string& ro
     p.stop_end_ns = g.stop_end_ns;
     r.points.push_back(std::move(p));
   }
-  r.foot_mtb = record(walk->foot(), walk->duration_ns(), kFootDeviceId, seed, 1);
-  r.pocket_mtb = record(walk->thigh(), walk->duration_ns(), kPocketDeviceId, seed, 2);
+  r.foot_mtb = record(kSimFoot, walk->foot(), walk->duration_ns(), seed);
+  r.pocket_mtb = record(kSimPocket, walk->thigh(), walk->duration_ns(), seed);
   return r;
 }
 

@@ -11,12 +11,14 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
 #include <fmt/core.h>
 
 #include "exit_codes.hpp"
+#include "simulated/simulated_pair.hpp"
 #include "stepcal/sim/imu_model.hpp"
 #include "stepcal/sim/sim_bus.hpp"
 #include "stepcal/sim/sim_device.hpp"
@@ -28,12 +30,6 @@
 namespace stepcal::app {
 
 namespace {
-
-// The simulated IMUs stream at this baud: 921600 is what MTw-class devices use and
-// leaves room for 2 devices at up to 400 Hz with the default items.
-constexpr std::uint32_t kSimBaud = 921600;
-constexpr std::uint32_t kFootDeviceId = 0x00B42A01;
-constexpr std::uint32_t kPocketDeviceId = 0x00B42A02;
 
 std::atomic<bool> g_stop{false};
 extern "C" void on_signal(int /*signal*/) { g_stop.store(true); }
@@ -58,22 +54,15 @@ std::vector<SimulatedSensor> make_sensors(const sim::Walk& walk, const SimOption
   const sim::ImuErrorModel model = o.noise == "none" ? sim::ImuErrorModel::ideal() : sim::ImuErrorModel::mtw();
   std::vector<SimulatedSensor> sensors;
   const struct {
-    const char* role;
+    const SimulatedRole& role;
     const sim::ImuTrajectory& trajectory;
-    std::uint32_t device_id;
-    std::uint64_t stream;
-  } roles[] = {{"foot", walk.foot(), kFootDeviceId, 1}, {"pocket", walk.thigh(), kPocketDeviceId, 2}};
+  } roles[] = {{kSimFoot, walk.foot()}, {kSimPocket, walk.thigh()}};
   for (const auto& r : roles) {
     SimulatedSensor s;
-    s.role = r.role;
-    s.imu = std::make_unique<sim::SimulatedImu>(r.trajectory, model, o.seed, r.stream);
-    s.config.device_id = r.device_id;
-    s.config.source = s.imu.get();
-    s.config.baud = kSimBaud;
-    s.config.output_configuration =
-        sim::SimDeviceConfig::default_output_configuration(static_cast<std::uint16_t>(o.rate_hz));
-    s.config.faults.seed = o.seed * 2 + r.stream;
-    if (!o.unplug.empty() && o.unplug.substr(0, o.unplug.find(':')) == r.role) {
+    s.role = r.role.name;
+    s.imu = std::make_unique<sim::SimulatedImu>(r.trajectory, model, o.seed, r.role.stream);
+    s.config = simulated_device_config(r.role, s.imu.get(), o.seed, static_cast<std::uint16_t>(o.rate_hz));
+    if (!o.unplug.empty() && o.unplug.substr(0, o.unplug.find(':')) == s.role) {
       s.config.faults.disconnect_at_ns = std::llround(std::stod(o.unplug.substr(o.unplug.find(':') + 1)) * 1e9);
     }
     sensors.push_back(std::move(s));
@@ -83,22 +72,14 @@ std::vector<SimulatedSensor> make_sensors(const sim::Walk& walk, const SimOption
 
 int write_mtb_files(std::vector<SimulatedSensor>& sensors, const sim::Walk& walk, const std::string& dir) {
   for (auto& s : sensors) {
-    s.config.power_up = sim::PowerUp::measurement;  // a recording: streaming from the start
-    sim::SimDevice device(s.config);
     const std::string path = dir + "/" + s.role + ".mtb";
     std::ofstream f(path, std::ios::binary | std::ios::trunc);
     if (!f) return fail(kExitFailure, fmt::format("cannot write '{}': {}; check the folder's permissions", path, std::strerror(errno)));
-    std::vector<std::uint8_t> bytes = device.mtb_header();
-    constexpr std::int64_t kStep = 1'000'000'000;  // write one walk second at a time
-    for (std::int64_t t = 0;; t += kStep) {
-      const std::int64_t now = std::min(t, walk.duration_ns());
-      device.advance(now, bytes);
+    const std::uint64_t packets = write_mtb(s.config, walk.duration_ns(), [&f](std::span<const std::uint8_t> bytes) {
       f.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-      bytes.clear();
-      if (now >= walk.duration_ns()) break;
-    }
+    });
     if (!f.flush()) return fail(kExitFailure, fmt::format("writing '{}' failed (disk full?)", path));
-    fmt::print(stderr, "wrote {} ({} MTData2 packets)\n", path, device.stats().packets_sent);
+    fmt::print(stderr, "wrote {} ({} MTData2 packets)\n", path, packets);
   }
   return kExitOk;
 }
