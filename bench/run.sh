@@ -104,7 +104,9 @@ process measured by wait4(): wall time, CPU time (user + system), peak resident 
 walking (the limit is 100 %). The first recording row replays the walk as fast as the
 simulated devices can be read over two pseudo-terminals (the simulator's own cost is
 listed apart); the last one records a minute at the wall clock's pace, as a user does,
-where every packet wakes the program up: that row is the real cost of recording. Command:
+where every packet wakes the program up: that row is the real cost of recording (two IMUs
+at 100 Hz: 200 wake-ups per second; \`perf record -e cpu-clock\` puts the largest share of it
+in the kernel's context switch on this paravirtualised VM, not in stepcal's code). Command:
 \`build/bench/bench/bench_end_to_end build/bench/app/stepcal 4 11\`.
 
 ${end_to_end}
