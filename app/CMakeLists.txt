@@ -62,7 +62,8 @@ target_sources(stepcal_app_lib PRIVATE
   src/format/stored_walk_report.cpp
   src/output/atomic_file.cpp
   src/output/geodetic.cpp
-  src/output/track_files.cpp)
+  src/output/track_files.cpp
+  src/output/xml_escape.cpp)
 find_package(Threads REQUIRED)
 target_link_libraries(stepcal_app_lib PUBLIC Threads::Threads)
 # Live recording and navigation (record, navigate) and their reusable pieces in live/.

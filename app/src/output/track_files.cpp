@@ -1,5 +1,7 @@
 #include "output/track_files.hpp"
 
+#include "output/xml_escape.hpp"
+
 #include <cmath>
 #include <ctime>
 #include <numbers>
@@ -32,20 +34,6 @@ std::string iso_utc(std::int64_t unix_ns) {
   ::gmtime_r(&t, &tm);
   return fmt::format("{:04}-{:02}-{:02}T{:02}:{:02}:{:02}.{:03}Z", tm.tm_year + 1900, tm.tm_mon + 1, tm.tm_mday,
                      tm.tm_hour, tm.tm_min, tm.tm_sec, ms);
-}
-
-std::string xml_escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
 }
 
 std::string csv_text(const nav::pocket::Track& track, const TrackFileInfo& info) {

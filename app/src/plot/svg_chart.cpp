@@ -1,5 +1,7 @@
 #include "plot/svg_chart.hpp"
 
+#include "output/xml_escape.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -12,20 +14,6 @@ namespace {
 
 // Colour-blind-safe palette (Okabe–Ito order), black last.
 const char* const kPalette[] = {"#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000"};
-
-std::string escape(const std::string& s) {
-  std::string out;
-  for (const char c : s) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
 
 double step_for(double span, int target) {
   const double raw = span / std::max(1, target);
@@ -121,7 +109,7 @@ std::string render_svg(const Chart& c) {
       c.width_px, c.height_px);
   if (!c.title.empty()) {
     out += fmt::format("<text x=\"{:.1f}\" y=\"26\" text-anchor=\"middle\" font-size=\"15\" font-weight=\"bold\">{}</text>\n",
-                       left + pw / 2, escape(c.title));
+                       left + pw / 2, xml_escape(c.title));
   }
 
   // Grid, ticks and tick labels.
@@ -142,12 +130,12 @@ std::string render_svg(const Chart& c) {
   out += fmt::format("<rect x=\"{:.1f}\" y=\"{:.1f}\" width=\"{:.1f}\" height=\"{:.1f}\" fill=\"none\" stroke=\"#333333\"/>\n",
                      left, top, pw, ph);
   out += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\" text-anchor=\"middle\">{}</text>\n", left + pw / 2, top + ph + 36,
-                     escape(c.x.label));
+                     xml_escape(c.x.label));
   out += fmt::format("<text transform=\"translate({:.1f},{:.1f}) rotate(-90)\" text-anchor=\"middle\">{}</text>\n", 18.0,
-                     top + ph / 2, escape(c.y.label));
+                     top + ph / 2, xml_escape(c.y.label));
   if (!c.note.empty()) {
     out += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\" font-size=\"10\" fill=\"#555555\">{}</text>\n", left,
-                       c.height_px - 10.0, escape(c.note));
+                       c.height_px - 10.0, xml_escape(c.note));
   }
 
   // The series, clipped to the plot area.
@@ -168,7 +156,7 @@ std::string render_svg(const Chart& c) {
         if (i < s.point_labels.size() && !s.point_labels[i].empty()) {
           out += fmt::format("<text x=\"{:.2f}\" y=\"{:.2f}\" font-size=\"10\" fill=\"#222222\">{}</text>\n",
                              X(s.x[i]) + s.marker_radius_px + 2, Y(s.y[i]) - s.marker_radius_px - 1,
-                             escape(s.point_labels[i]));
+                             xml_escape(s.point_labels[i]));
         }
       }
       out += "</g>\n";
@@ -219,7 +207,7 @@ std::string render_svg(const Chart& c) {
                            lx + 8, y - 4, lx + 28, y - 4, colours[shown[k]], std::max(2.0, s.width_px),
                            s.dashed ? " stroke-dasharray=\"6,4\"" : "");
       }
-      out += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\">{}</text>\n", lx + 34, y, escape(s.label));
+      out += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\">{}</text>\n", lx + 34, y, xml_escape(s.label));
     }
   }
   out += "</svg>\n";
