@@ -14,6 +14,11 @@ option(STEPCAL_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitize
 option(STEPCAL_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 option(STEPCAL_BUILD_TESTS "Build the test suite" ON)
 option(STEPCAL_BUILD_BENCH "Build the benchmarks" ON)
+# Unity builds of the libraries: their sources compiled a batch at a time, so the heavy
+# headers (CLI11, nlohmann-json, Eigen, Asio) are parsed and their inline code generated
+# once per batch instead of once per file; about half the CPU time of a clean build.
+# Turn it off for a faster edit-compile loop on a single file.
+option(STEPCAL_UNITY_BUILD "Compile the libraries' sources in batches (unity build)" ON)
 
 # ccache when present: rebuilds in CI and on laptops are mostly cache hits.
 find_program(CCACHE_PROGRAM ccache)
@@ -35,10 +40,14 @@ find_package(nlohmann_json REQUIRED)
 find_package(tl-expected REQUIRED)
 
 # Modules, bottom up (arrows only point down; see ../shared/design.md).
+set(CMAKE_UNITY_BUILD ${STEPCAL_UNITY_BUILD})
+set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
 add_subdirectory(drivers)
 add_subdirectory(nav)
 add_subdirectory(storage)
 add_subdirectory(app)
+# Tests and benchmarks are one source file per executable: nothing to batch.
+set(CMAKE_UNITY_BUILD OFF)
 add_subdirectory(udev)  # rules for Xsens devices (installed with the udev component)
 
 if(STEPCAL_BUILD_TESTS)

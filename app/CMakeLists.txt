@@ -5,6 +5,7 @@ add_library(stepcal_app_lib STATIC
   src/commands/device_probe.cpp
   src/commands/sim.cpp
   src/commands/stream.cpp
+  src/command_error.cpp
   src/session_exit_code.cpp
   src/format/device_packet_format.cpp
   src/format/message_json.cpp

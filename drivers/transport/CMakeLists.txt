@@ -7,3 +7,6 @@ target_include_directories(stepcal_transport PUBLIC include)
 target_link_libraries(stepcal_transport
   PUBLIC tl::expected Boost::headers Boost::system PkgConfig::LIBUSB
   PRIVATE stepcal_options util fmt::fmt)
+# <asm/termbits.h> (termios2, for any baud rate) and <termios.h> both define struct
+# termios: that file is never compiled in one unit with the others.
+set_source_files_properties(src/serial_speed.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)

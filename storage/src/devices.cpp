@@ -10,7 +10,7 @@ namespace stepcal::storage {
 
 namespace {
 
-constexpr const char* kSelect = "SELECT device_id, product_code, firmware, role, last_seen_unix_ns FROM devices";
+constexpr const char* kSelectDevices = "SELECT device_id, product_code, firmware, role, last_seen_unix_ns FROM devices";
 
 Device read_device(SQLite::Statement& s) {
   Device d;
@@ -45,7 +45,7 @@ Result<void> record_device(Database& db, const Device& device) {
 
 Result<std::vector<Device>> list_devices(Database& db) {
   return detail::guarded("listing devices", [&]() -> Result<std::vector<Device>> {
-    SQLite::Statement s(db.sqlite(), std::string(kSelect) + " ORDER BY last_seen_unix_ns DESC");
+    SQLite::Statement s(db.sqlite(), std::string(kSelectDevices) + " ORDER BY last_seen_unix_ns DESC");
     std::vector<Device> out;
     while (s.executeStep()) out.push_back(read_device(s));
     return out;
@@ -54,7 +54,7 @@ Result<std::vector<Device>> list_devices(Database& db) {
 
 Result<Device> find_device(Database& db, std::uint64_t device_id) {
   return detail::guarded("looking up a device", [&]() -> Result<Device> {
-    SQLite::Statement s(db.sqlite(), std::string(kSelect) + " WHERE device_id = ?");
+    SQLite::Statement s(db.sqlite(), std::string(kSelectDevices) + " WHERE device_id = ?");
     s.bind(1, static_cast<std::int64_t>(device_id));
     if (!s.executeStep()) return make_error(StorageErrc::not_found, fmt::format("no device {:08X} was seen", device_id));
     return read_device(s);

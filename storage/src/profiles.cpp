@@ -46,7 +46,7 @@ Result<void> validate(const Profile& p) {
   return {};
 }
 
-constexpr const char* kSelect =
+constexpr const char* kSelectProfiles =
     "SELECT id, user_id, method, slope_m_per_deg, offset_m, n_strides, dtheta_min_deg, dtheta_max_deg, r_squared, "
     "slope_se_m_per_deg, offset_se_m, residual_rms_m, trustworthy, source_walk_id, pocket_device_id, created_unix_ns "
     "FROM profiles";
@@ -124,7 +124,7 @@ Result<Profile> add_profile(Database& db, const Profile& profile) {
 
 Result<std::vector<Profile>> profile_history(Database& db, std::int64_t user_id) {
   return detail::guarded("reading the calibration history", [&]() -> Result<std::vector<Profile>> {
-    SQLite::Statement s(db.sqlite(), std::string(kSelect) + " WHERE user_id = ? ORDER BY created_unix_ns DESC, id DESC");
+    SQLite::Statement s(db.sqlite(), std::string(kSelectProfiles) + " WHERE user_id = ? ORDER BY created_unix_ns DESC, id DESC");
     s.bind(1, user_id);
     std::vector<Profile> out;
     while (s.executeStep()) out.push_back(read_profile(s));
@@ -134,7 +134,7 @@ Result<std::vector<Profile>> profile_history(Database& db, std::int64_t user_id)
 
 Result<std::optional<Profile>> current_profile(Database& db, std::int64_t user_id) {
   return detail::guarded("reading the current calibration", [&]() -> Result<std::optional<Profile>> {
-    SQLite::Statement s(db.sqlite(), std::string(kSelect) +
+    SQLite::Statement s(db.sqlite(), std::string(kSelectProfiles) +
                                          " WHERE user_id = ? AND method = 'full' AND trustworthy = 1 "
                                          "ORDER BY created_unix_ns DESC, id DESC LIMIT 1");
     s.bind(1, user_id);

@@ -43,7 +43,7 @@ User read_user(SQLite::Statement& s) {
   return u;
 }
 
-constexpr const char* kSelect = "SELECT id, name, height_m, notes, created_unix_ns FROM users";
+constexpr const char* kSelectUsers = "SELECT id, name, height_m, notes, created_unix_ns FROM users";
 
 }  // namespace
 
@@ -72,7 +72,7 @@ Result<User> add_user(Database& db, const User& user) {
 
 Result<std::vector<User>> list_users(Database& db) {
   return detail::guarded("listing users", [&]() -> Result<std::vector<User>> {
-    SQLite::Statement s(db.sqlite(), std::string(kSelect) + " ORDER BY name");
+    SQLite::Statement s(db.sqlite(), std::string(kSelectUsers) + " ORDER BY name");
     std::vector<User> out;
     while (s.executeStep()) out.push_back(read_user(s));
     return out;
@@ -81,7 +81,7 @@ Result<std::vector<User>> list_users(Database& db) {
 
 Result<User> find_user(Database& db, std::string_view name) {
   return detail::guarded(fmt::format("looking up user '{}'", name), [&]() -> Result<User> {
-    SQLite::Statement s(db.sqlite(), std::string(kSelect) + " WHERE name = ?");
+    SQLite::Statement s(db.sqlite(), std::string(kSelectUsers) + " WHERE name = ?");
     s.bind(1, std::string(name));
     if (!s.executeStep()) {
       return make_error(StorageErrc::not_found,

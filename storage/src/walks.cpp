@@ -13,7 +13,7 @@ namespace stepcal::storage {
 
 namespace {
 
-constexpr const char* kSelect =
+constexpr const char* kSelectWalks =
     "SELECT w.id, w.user_id, u.name, w.status, w.source, w.started_unix_ns, w.updated_unix_ns, w.ended_unix_ns, "
     "w.notes, w.foot_device_id, w.pocket_device_id, w.duration_ns, w.samples, w.lost_samples, w.chunk_bytes "
     "FROM walks w JOIN users u ON u.id = w.user_id";
@@ -39,7 +39,7 @@ Walk read_walk(SQLite::Statement& s) {
 }
 
 Result<Walk> find_walk_unguarded(Database& db, std::int64_t walk_id) {
-  SQLite::Statement s(db.sqlite(), std::string(kSelect) + " WHERE w.id = ?");
+  SQLite::Statement s(db.sqlite(), std::string(kSelectWalks) + " WHERE w.id = ?");
   s.bind(1, walk_id);
   if (!s.executeStep()) {
     return make_error(StorageErrc::not_found, fmt::format("no walk {} (`stepcal walks list` shows them)", walk_id));
@@ -58,7 +58,7 @@ std::int64_t count_of(SQLite::Database& db, const char* sql, std::int64_t id) {
 
 Result<std::vector<Walk>> list_walks(Database& db, const WalkFilter& filter) {
   return detail::guarded("listing walks", [&]() -> Result<std::vector<Walk>> {
-    std::string sql = kSelect;
+    std::string sql = kSelectWalks;
     if (filter.user_id) sql += " WHERE w.user_id = ?";
     sql += " ORDER BY w.started_unix_ns DESC, w.id DESC";
     SQLite::Statement s(db.sqlite(), sql);

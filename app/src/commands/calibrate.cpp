@@ -10,6 +10,7 @@
 #include "live/calibration_guidance.hpp"
 #include "commands/progress_hooks.hpp"
 #include "exit_codes.hpp"
+#include "format/number_text.hpp"
 #include "format/stored_walk_report.hpp"
 #include "stepcal/storage/users.hpp"
 #include "stepcal/storage/walks.hpp"
@@ -19,14 +20,12 @@ namespace stepcal::app {
 
 namespace {
 
-constexpr std::string_view kCmd = "calibrate";
+constexpr std::string_view kCmdCalibrate = "calibrate";
 
 nlohmann::json num_or_null(const std::optional<double>& v) {
   return v && std::isfinite(*v) ? nlohmann::json(*v) : nlohmann::json(nullptr);
 }
 nlohmann::json num_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
-
-std::string fnum(double v, const char* f) { return std::isfinite(v) ? fmt::format(fmt::runtime(f), v) : "-"; }
 
 nlohmann::json outcome_json(const CalibrationOutcome& c) {
   const auto& r = c.analysis.run.modes.front().run->result;
@@ -131,7 +130,7 @@ tl::expected<std::int64_t, int> record_calibration_walk(const CalibrateOptions& 
   fmt::print(stderr,
              "stepcal {}: walk with changing speed (slow, normal, fast blocks of a minute or two each); the status "
              "line says what to do next and when the walk is enough\n",
-             kCmd);
+             kCmdCalibrate);
   const RecordOutcome r = record_walk(ro, hooks);
   // Ctrl-C is how a live calibration walk ends: the walk is saved, go on and calibrate it.
   const bool stopped_by_user = r.exit_code == kExitInterrupted;
@@ -146,11 +145,11 @@ tl::expected<std::int64_t, int> record_calibration_walk(const CalibrateOptions& 
 int run_calibrate(const CalibrateOptions& o) {
   const bool live = !o.foot.empty();
   if (live && o.walk_id) {
-    return fail(kCmd, kExitUsage, "give either --walk ID (a stored walk) or --foot/--pocket (record one now), not both");
+    return fail(kCmdCalibrate, kExitUsage, "give either --walk ID (a stored walk) or --foot/--pocket (record one now), not both");
   }
-  if (live && o.user.empty()) return fail(kCmd, kExitUsage, "a live calibration needs the user: --user NAME");
+  if (live && o.user.empty()) return fail(kCmdCalibrate, kExitUsage, "a live calibration needs the user: --user NAME");
   if (!live && !o.walk_id) {
-    return fail(kCmd, kExitUsage,
+    return fail(kCmdCalibrate, kExitUsage,
                 "give the calibration walk: --walk ID (see stepcal walks list), or record one now with --user NAME "
                 "--foot PORT --pocket PORT");
   }
@@ -163,14 +162,14 @@ int run_calibrate(const CalibrateOptions& o) {
   int code = kExitOk;
   storage::OpenOptions open;
   open.create = false;
-  auto db = open_database(kCmd, o.db, open, code);
+  auto db = open_database(kCmdCalibrate, o.db, open, code);
   if (!db) return code;
   if (!o.user.empty() && !live) {
     auto u = storage::find_user(*db, o.user);
-    if (!u) return fail(kCmd, u.error());
+    if (!u) return fail(kCmdCalibrate, u.error());
     auto w = storage::find_walk(*db, *walk_id);
     if (w && w->user_id != u->id) {
-      return fail(kCmd, kExitUsage,
+      return fail(kCmdCalibrate, kExitUsage,
                   fmt::format("walk {} is {}'s, not {}'s: give the walk of {} or leave out --user", w->id, w->user_name,
                               u->name, u->name));
     }
@@ -178,7 +177,7 @@ int run_calibrate(const CalibrateOptions& o) {
   ui::ProgressBar bar(fmt::format("walk {}: samples", *walk_id), 0);
   auto c = calibrate_stored_walk(*db, *walk_id, samples_progress(bar));
   bar.finish();
-  if (!c) return fail(kCmd, c.error().exit_code, c.error().message);
+  if (!c) return fail(kCmdCalibrate, c.error().exit_code, c.error().message);
   if (o.json) {
     fmt::print("{}\n", outcome_json(*c).dump(2));
   } else {

@@ -34,11 +34,11 @@ CLI::App* add_db_command(CLI::App& parent, DbOptions& o) {
 
 namespace {
 
-constexpr std::string_view kCmd = "db";
+constexpr std::string_view kCmdDb = "db";
 
 int run_info(storage::Database& db, const DbOptions& o) {
   auto i = storage::database_info(db);
-  if (!i) return fail(kCmd, i.error());
+  if (!i) return fail(kCmdDb, i.error());
   if (o.json) {
     const nlohmann::json j{{"path", i->path},
                            {"schema_version", i->schema_version},
@@ -78,10 +78,10 @@ int run_info(storage::Database& db, const DbOptions& o) {
 
 int run_check(storage::Database& db) {
   auto r = storage::check_database(db);
-  if (!r) return fail(kCmd, r.error());
+  if (!r) return fail(kCmdDb, r.error());
   for (const auto& p : r->problems) fmt::print("{}\n", p);
   if (!r->ok()) {
-    return fail(kCmd, kExitFailure,
+    return fail(kCmdDb, kExitFailure,
                 fmt::format("{} problem(s) in '{}'; restore a backup, or export the walks that still read (`stepcal "
                             "walks export`)",
                             r->problems.size(), db.path()));
@@ -91,7 +91,7 @@ int run_check(storage::Database& db) {
 }
 
 int run_backup(storage::Database& db, const DbOptions& o) {
-  if (auto r = storage::backup_database(db, o.dest, o.force); !r) return fail(kCmd, r.error());
+  if (auto r = storage::backup_database(db, o.dest, o.force); !r) return fail(kCmdDb, r.error());
   fmt::print("backed up {} to {}\n", db.path(), o.dest);
   return kExitOk;
 }
@@ -102,7 +102,7 @@ int run_db(const DbOptions& o) {
   using A = DbOptions::Action;
   int code = kExitOk;
   // Not read-only: the open also marks walks whose recorder died, which info then reports.
-  auto db = open_database(kCmd, o.db, {.create = false}, code);
+  auto db = open_database(kCmdDb, o.db, {.create = false}, code);
   if (!db) return code;
   switch (o.action) {
     case A::info: return run_info(*db, o);

@@ -31,12 +31,12 @@ CLI::App* add_decode_command(CLI::App& parent, DecodeOptions& o) {
 
 namespace {
 
-struct FileCloser {
+struct FileOrStdinCloser {
   void operator()(std::FILE* f) const noexcept {
     if (f != nullptr && f != stdin) std::fclose(f);
   }
 };
-using FilePtr = std::unique_ptr<std::FILE, FileCloser>;
+using FilePtr = std::unique_ptr<std::FILE, FileOrStdinCloser>;
 
 struct FileSummary {
   std::map<std::uint8_t, std::uint64_t> per_mid;

@@ -15,7 +15,7 @@
 namespace stepcal::app {
 
 namespace {
-constexpr std::string_view kCmd = "evaluate";
+constexpr std::string_view kCmdEvaluate = "evaluate";
 }
 
 CLI::App* add_evaluate_command(CLI::App& parent, EvaluateOptions& o) {
@@ -52,14 +52,14 @@ CLI::App* add_evaluate_command(CLI::App& parent, EvaluateOptions& o) {
 
 int run_evaluate(const EvaluateOptions& o) {
   if (o.mode == "manual" && !o.known_distance_m) {
-    return fail(kCmd, kExitUsage, "manual mode needs the distance walked: --known-distance D [m]");
+    return fail(kCmdEvaluate, kExitUsage, "manual mode needs the distance walked: --known-distance D [m]");
   }
   auto points = read_gt_points_csv(o.gt);
-  if (!points) return fail(kCmd, kExitBadInput, points.error());
+  if (!points) return fail(kCmdEvaluate, kExitBadInput, points.error());
   int code = kExitOk;
   storage::OpenOptions open;
   open.create = false;
-  auto db = open_database(kCmd, o.db, open, code);
+  auto db = open_database(kCmdEvaluate, o.db, open, code);
   if (!db) return code;
 
   StoredAnalysisRequest rq;
@@ -72,9 +72,9 @@ int run_evaluate(const EvaluateOptions& o) {
   rq.on_progress = samples_progress(bar);
   auto a = analyse_stored_walk(*db, o.walk_id, rq);
   bar.finish();
-  if (!a) return fail(kCmd, a.error().exit_code, a.error().message);
+  if (!a) return fail(kCmdEvaluate, a.error().exit_code, a.error().message);
   auto ids = store_mode_results(*db, *a, rq, "evaluate");
-  if (!ids) return fail(kCmd, ids.error().exit_code, ids.error().message);
+  if (!ids) return fail(kCmdEvaluate, ids.error().exit_code, ids.error().message);
   if (o.json) {
     fmt::print("{}\n", stored_report_json(*a, rq, *ids, o.mode != "all").dump(2));
   } else {
@@ -82,9 +82,9 @@ int run_evaluate(const EvaluateOptions& o) {
   }
   if (!o.plot_dir.empty()) {
     auto written = plot::write_evaluation_plots(a->run, o.plot_dir, fmt::format("walk {}", o.walk_id));
-    if (!written) return fail(kCmd, kExitFailure, written.error());
+    if (!written) return fail(kCmdEvaluate, kExitFailure, written.error());
     std::fflush(stdout);  // the table first, then where the figures went
-    fmt::print(stderr, "stepcal {}: wrote {} figures to {}\n", kCmd, written->size(), o.plot_dir);
+    fmt::print(stderr, "stepcal {}: wrote {} figures to {}\n", kCmdEvaluate, written->size(), o.plot_dir);
   }
   return kExitOk;
 }

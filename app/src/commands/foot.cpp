@@ -11,7 +11,9 @@
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
 
+#include "command_error.hpp"
 #include "exit_codes.hpp"
+#include "format/number_text.hpp"
 #include "input/imu_csv_reader.hpp"
 #include "input/imu_file.hpp"
 #include "input/imu_mtb_reader.hpp"
@@ -67,19 +69,7 @@ CLI::App* add_foot_command(CLI::App& parent, FootOptions& o) {
 
 namespace {
 
-int fail(int code, const std::string& message) {
-  fmt::print(stderr, "stepcal foot: {}\n", message);
-  return code;
-}
-
-bool looks_like_xbus(const std::string& path) {
-  const auto dot = path.rfind('.');
-  const std::string ext = dot == std::string::npos ? "" : path.substr(dot);
-  if (ext == ".mtb" || ext == ".bin") return true;
-  if (ext == ".csv" || ext == ".txt") return false;
-  std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(std::fopen(path.c_str(), "rb"), &std::fclose);
-  return f && std::fgetc(f.get()) == 0xFA;
-}
+constexpr std::string_view kCmdFoot = "foot";
 
 std::vector<std::string> flag_names(std::uint32_t flags) {
   std::vector<std::string> v;
@@ -89,8 +79,6 @@ std::vector<std::string> flag_names(std::uint32_t flags) {
   if ((flags & nf::kBreak) != 0U) v.emplace_back("break");
   return v;
 }
-
-double sec(std::int64_t ns) { return static_cast<double>(ns) * 1e-9; }
 
 nlohmann::json vec_json(const Eigen::Vector3d& v) {
   auto r = [](double x) { return std::round(x * 1e6) / 1e6; };
@@ -141,11 +129,11 @@ int run_foot(const FootOptions& o) {
   opts.output.per_sample_state = !o.out.empty();
   if (o.print_options) fmt::print(stderr, "{}", nf::describe(opts));
   auto ins = nf::FootIns::create(opts);
-  if (!ins) return fail(kExitUsage, ins.error().message);
+  if (!ins) return fail(kCmdFoot, kExitUsage, ins.error().message);
 
   TrajectoryWriter traj;
   if (!o.out.empty() && !traj.open(o.out)) {
-    return fail(kExitFailure, fmt::format("cannot write '{}': {}; check the folder and its permissions", o.out,
+    return fail(kCmdFoot, kExitFailure, fmt::format("cannot write '{}': {}; check the folder and its permissions", o.out,
                                           std::strerror(errno)));
   }
 
@@ -183,24 +171,24 @@ int run_foot(const FootOptions& o) {
   std::string source_note;
   if (xbus) {
     auto r = read_imu_mtb(o.file, o.rate_hz, push);
-    if (!r) return fail(kExitBadInput, r.error());
+    if (!r) return fail(kCmdFoot, kExitBadInput, r.error());
     source_note = fmt::format("{} MTData2 packets, {} without acc/gyr, {} checksum errors", r->packets, r->without_imu,
                               r->checksum_errors);
   } else {
     auto csv = csv_options(o.columns, o.acc_unit, o.gyr_unit, o.rate_hz);
-    if (!csv) return fail(kExitUsage, csv.error());
+    if (!csv) return fail(kCmdFoot, kExitUsage, csv.error());
     auto r = read_imu_csv(o.file, *csv, push);
-    if (!r) return fail(kExitBadInput, r.error());
-    if (nav_error) return fail(kExitFailure, fmt::format("{}: line {}: {}", o.file, r->lines, *nav_error));
+    if (!r) return fail(kCmdFoot, kExitBadInput, r.error());
+    if (nav_error) return fail(kCmdFoot, kExitFailure, fmt::format("{}: line {}: {}", o.file, r->lines, *nav_error));
     if (r->has_time && o.rate_hz > 0) {
       fmt::print(stderr, "stepcal foot: --rate ignored: {} has a time column, whose times were used\n", o.file);
     }
     source_note = fmt::format("{} CSV rows", r->rows);
   }
-  if (nav_error) return fail(kExitFailure, fmt::format("{}: {}", o.file, *nav_error));
-  if (auto r = ins->finish(); !r) return fail(kExitFailure, fmt::format("{}: {}", o.file, r.error().message));
+  if (nav_error) return fail(kCmdFoot, kExitFailure, fmt::format("{}: {}", o.file, *nav_error));
+  if (auto r = ins->finish(); !r) return fail(kCmdFoot, kExitFailure, fmt::format("{}: {}", o.file, r.error().message));
   drain();
-  if (traj.is_open() && !traj.close()) return fail(kExitFailure, fmt::format("writing '{}' failed (disk full?)", o.out));
+  if (traj.is_open() && !traj.close()) return fail(kCmdFoot, kExitFailure, fmt::format("writing '{}' failed (disk full?)", o.out));
 
   const nf::FootInsSummary& sum = ins->summary();
   int valid = 0;

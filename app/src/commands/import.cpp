@@ -44,7 +44,7 @@ CLI::App* add_import_command(CLI::App& parent, ImportOptions& o) {
 
 namespace {
 
-constexpr std::string_view kCmd = "import";
+constexpr std::string_view kCmdImport = "import";
 
 struct Input {
   storage::Role role;
@@ -68,37 +68,37 @@ bool is_xbus(const std::string& path, const std::string& format, const std::vect
 
 int run_import(const ImportOptions& o) {
   if (o.foot.empty() && o.pocket.empty()) {
-    return fail(kCmd, kExitUsage, "give --foot FILE, --pocket FILE or both");
+    return fail(kCmdImport, kExitUsage, "give --foot FILE, --pocket FILE or both");
   }
   // Read and split everything before touching the database: a bad file stores nothing.
   std::vector<Input> inputs;
   for (const auto& [role, path] : {std::pair{storage::Role::foot, o.foot}, std::pair{storage::Role::pocket, o.pocket}}) {
     if (path.empty()) continue;
     std::ifstream f(path, std::ios::binary);
-    if (!f) return fail(kCmd, kExitBadInput, fmt::format("cannot open '{}': {}; check the path", path, std::strerror(errno)));
+    if (!f) return fail(kCmdImport, kExitBadInput, fmt::format("cannot open '{}': {}; check the path", path, std::strerror(errno)));
     Input in{role, path, {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()}, {}};
-    if (f.bad()) return fail(kCmd, kExitBadInput, fmt::format("cannot read '{}'", path));
+    if (f.bad()) return fail(kCmdImport, kExitBadInput, fmt::format("cannot read '{}'", path));
     if (!is_xbus(path, o.format, in.bytes)) {
       auto csv = csv_options(o.columns, o.acc_unit, o.gyr_unit, o.rate_hz);
-      if (!csv) return fail(kCmd, kExitUsage, csv.error());
+      if (!csv) return fail(kCmdImport, kExitUsage, csv.error());
       auto bytes = csv_to_xbus(path, *csv);
-      if (!bytes) return fail(kCmd, kExitBadInput, bytes.error());
+      if (!bytes) return fail(kCmdImport, kExitBadInput, bytes.error());
       in.bytes = std::move(*bytes);
       in.from_csv = true;
     }
     MtbSplitOptions split;
     split.chunk_ns = static_cast<std::int64_t>(o.chunk_s * 1e9);
     auto layout = split_mtb(in.bytes, split);
-    if (!layout) return fail(kCmd, kExitBadInput, fmt::format("'{}': {}", path, layout.error()));
+    if (!layout) return fail(kCmdImport, kExitBadInput, fmt::format("'{}': {}", path, layout.error()));
     in.layout = std::move(*layout);
     inputs.push_back(std::move(in));
   }
 
   int code = kExitOk;
-  auto db = open_database(kCmd, o.db, {}, code);
+  auto db = open_database(kCmdImport, o.db, {}, code);
   if (!db) return code;
   auto user = storage::find_user(*db, o.user);
-  if (!user) return fail(kCmd, user.error());
+  if (!user) return fail(kCmdImport, user.error());
 
   storage::NewWalk walk;
   walk.user_id = user->id;
@@ -111,7 +111,7 @@ int run_import(const ImportOptions& o) {
         "", ""});  // a log's header has the device id, not its product code or firmware
   }
   auto rec = storage::WalkRecorder::start(*db, walk);
-  if (!rec) return fail(kCmd, rec.error());
+  if (!rec) return fail(kCmdImport, rec.error());
   // Chunks of both roles in device-time order, as a live recording would interleave them.
   std::vector<std::size_t> next(inputs.size(), 0);
   std::uint64_t total_chunks = 0;
@@ -133,16 +133,16 @@ int run_import(const ImportOptions& o) {
     // On failure the recorder's destructor marks the walk interrupted: what is stored stays.
     if (auto r = rec->append(in.role, data); !r) {
       progress.finish();
-      return fail(kCmd, r.error());
+      return fail(kCmdImport, r.error());
     }
     progress.advance();
   }
   progress.finish();
   auto done = rec->finish();
-  if (!done) return fail(kCmd, done.error());
+  if (!done) return fail(kCmdImport, done.error());
   for (const auto& in : inputs) {
     const auto& s = in.layout.parser;
-    fmt::print(stderr, "stepcal {}: {}{} as {}: {} samples ({} lost), {} chunks, {}{}\n", kCmd, in.path,
+    fmt::print(stderr, "stepcal {}: {}{} as {}: {} samples ({} lost), {} chunks, {}{}\n", kCmdImport, in.path,
                in.from_csv ? " (CSV, stored as MTData2)" : "", storage::role_name(in.role),
                in.layout.samples, in.layout.lost_samples, in.layout.chunks.size() + 1, format_bytes(static_cast<std::int64_t>(in.bytes.size())),
                s.checksum_errors + s.skipped_bytes > 0

@@ -21,7 +21,7 @@ namespace stepcal::app {
 namespace cal = nav::calibration;
 
 namespace {
-constexpr std::string_view kCmd = "navigate";
+constexpr std::string_view kCmdNavigate = "navigate";
 }  // namespace
 
 CLI::App* add_navigate_command(CLI::App& parent, NavigateOptions& o) {
@@ -55,25 +55,25 @@ CLI::App* add_navigate_command(CLI::App& parent, NavigateOptions& o) {
 
 int run_navigate(const NavigateOptions& o) {
   if (!o.foot.empty() && o.foot == o.pocket) {
-    return fail(kCmd, kExitUsage, fmt::format("--foot and --pocket are both {}: give the two IMUs' ports", o.foot));
+    return fail(kCmdNavigate, kExitUsage, fmt::format("--foot and --pocket are both {}: give the two IMUs' ports", o.foot));
   }
   int code = kExitOk;
   storage::OpenOptions open;
   open.create = false;
   open.read_only = true;
-  auto db = open_database(kCmd, o.db, open, code);
+  auto db = open_database(kCmdNavigate, o.db, open, code);
   if (!db) return code;
   auto user = storage::find_user(*db, o.user);
   if (!user) {
     if (user.error().code == storage::StorageErrc::not_found) {
-      return fail(kCmd, kExitFailure, fmt::format("no user '{}'; add them first: stepcal users add {}", o.user, o.user));
+      return fail(kCmdNavigate, kExitFailure, fmt::format("no user '{}'; add them first: stepcal users add {}", o.user, o.user));
     }
-    return fail(kCmd, user.error());
+    return fail(kCmdNavigate, user.error());
   }
   auto profile = storage::current_profile(*db, user->id);
-  if (!profile) return fail(kCmd, profile.error());
+  if (!profile) return fail(kCmdNavigate, profile.error());
   if (!*profile) {
-    return fail(kCmd, kExitFailure,
+    return fail(kCmdNavigate, kExitFailure,
                 fmt::format("'{}' has no calibration yet: record a calibration walk (with speed changes) and run "
                             "stepcal calibrate --user {} --walk ID",
                             user->name, user->name));
@@ -87,7 +87,7 @@ int run_navigate(const NavigateOptions& o) {
   nopt.calibration.stored_offset_se_m = pr.offset_se_m;
   // Without a foot IMU the stored model is used as it is (full with a stored fit).
   nopt.calibration.mode = nopt.foot ? cal::Mode::hybrid : cal::Mode::full;
-  fmt::print(stderr, "stepcal {}: '{}': a = {:.4f} m/deg, b = {:.3f} m ({}){}\n", kCmd, user->name, pr.slope_m_per_deg,
+  fmt::print(stderr, "stepcal {}: '{}': a = {:.4f} m/deg, b = {:.3f} m ({}){}\n", kCmdNavigate, user->name, pr.slope_m_per_deg,
              pr.offset_m, format_utc(pr.created_unix_ns),
              nopt.foot ? "; the offset is re-calibrated live from the foot IMU" : "");
 
@@ -121,14 +121,14 @@ int run_navigate(const NavigateOptions& o) {
   };
   auto on_calibration = [&](const cal::CalibrationEvent& e) {
     if (const auto* c = std::get_if<cal::OffsetConverged>(&e)) {
-      fmt::print(stderr, "stepcal {}: offset converged: b = {:.3f} m (SE {:.3f} m, {} strides, {:.0f} s)\n", kCmd,
+      fmt::print(stderr, "stepcal {}: offset converged: b = {:.3f} m (SE {:.3f} m, {} strides, {:.0f} s)\n", kCmdNavigate,
                  c->offset_m, c->se_m, c->n, c->after_s);
     } else if (const auto* d = std::get_if<cal::DriftDetected>(&e)) {
-      fmt::print(stderr, "stepcal {}: {}\n", kCmd, d->message);
+      fmt::print(stderr, "stepcal {}: {}\n", kCmdNavigate, d->message);
     }
   };
   auto nav = LiveNavigator::create(nopt, {on_cycle, on_calibration});
-  if (!nav) return fail(kCmd, kExitFailure, nav.error());
+  if (!nav) return fail(kCmdNavigate, kExitFailure, nav.error());
 
   LiveRunnerOptions ro;
   ro.roles = {{"pocket", o.pocket}};
@@ -153,15 +153,15 @@ int run_navigate(const NavigateOptions& o) {
     const std::string& role = ro.roles[r].name;
     switch (e.kind) {
       case device::SessionEventKind::connected:
-        fmt::print(stderr, "stepcal {}: {}: device {} measuring\n", kCmd, role, runner->info(r).master.device_id.to_string());
+        fmt::print(stderr, "stepcal {}: {}: device {} measuring\n", kCmdNavigate, role, runner->info(r).master.device_id.to_string());
         return;
       case device::SessionEventKind::failed:
       case device::SessionEventKind::disconnected:
       case device::SessionEventKind::stalled:
       case device::SessionEventKind::warning:
-        fmt::print(stderr, "stepcal {}: {}: {}\n", kCmd, role, e.error.message);
+        fmt::print(stderr, "stepcal {}: {}: {}\n", kCmdNavigate, role, e.error.message);
         return;
-      case device::SessionEventKind::resumed: fmt::print(stderr, "stepcal {}: {}: data again\n", kCmd, role); return;
+      case device::SessionEventKind::resumed: fmt::print(stderr, "stepcal {}: {}: data again\n", kCmdNavigate, role); return;
       case device::SessionEventKind::stopped: return;
     }
   };
@@ -171,10 +171,10 @@ int run_navigate(const NavigateOptions& o) {
   std::fflush(stdout);
   if (result.failed_role) {
     const auto& err = *result.roles[*result.failed_role].error;
-    return fail(kCmd, exit_code_for(err), fmt::format("{}: {}", ro.roles[*result.failed_role].name, err.message));
+    return fail(kCmdNavigate, exit_code_for(err), fmt::format("{}: {}", ro.roles[*result.failed_role].name, err.message));
   }
   const LiveNavStatus st = nav->status();
-  fmt::print(stderr, "stepcal {}: {} gait cycles, {:.1f} m; model a = {:.4f} m/deg, b = {:.3f} m{}\n", kCmd,
+  fmt::print(stderr, "stepcal {}: {} gait cycles, {:.1f} m; model a = {:.4f} m/deg, b = {:.3f} m{}\n", kCmdNavigate,
              st.pocket_cycles, distance_m, st.model.slope_m_per_deg, st.model.offset_m,
              nopt.foot ? fmt::format("; foot INS {:.1f} m", st.foot_distance_m) : "");
   if (result.end == LiveEnd::interrupted) return kExitInterrupted;

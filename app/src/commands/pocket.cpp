@@ -5,6 +5,7 @@
 #include <fmt/core.h>
 
 #include "analysis/walk_analysis.hpp"
+#include "command_error.hpp"
 #include "exit_codes.hpp"
 #include "format/pocket_report.hpp"
 #include "input/gt_points_csv.hpp"
@@ -67,10 +68,7 @@ CLI::App* add_pocket_command(CLI::App& parent, PocketCliOptions& o) {
 
 namespace {
 
-int fail(int code, const std::string& message) {
-  fmt::print(stderr, "stepcal pocket: {}\n", message);
-  return code;
-}
+constexpr std::string_view kCmdPocket = "pocket";
 
 bool needs_foot(cal::Mode m, const PocketCliOptions& o) {
   switch (m) {
@@ -112,29 +110,29 @@ int run_pocket(const PocketCliOptions& o) {
   }
   const bool all = o.mode == "all";
   if (o.offset && !o.slope && (o.mode == "full" || all)) {
-    return fail(kExitUsage, "--offset without --slope: give both (a stored full calibration) or neither (calibrate "
+    return fail(kCmdPocket, kExitUsage, "--offset without --slope: give both (a stored full calibration) or neither (calibrate "
                             "the full model on this walk)");
   }
   if (o.mode == "hybrid" && !o.slope) {
-    return fail(kExitUsage, "hybrid mode needs the user's slope from a full calibration: run --mode full on a walk "
+    return fail(kCmdPocket, kExitUsage, "hybrid mode needs the user's slope from a full calibration: run --mode full on a walk "
                             "with speed changes and pass its slope with --slope A");
   }
   if (o.mode == "manual" && !o.known_distance_m) {
-    return fail(kExitUsage, "manual mode needs the distance walked: --known-distance D [m]");
+    return fail(kCmdPocket, kExitUsage, "manual mode needs the distance walked: --known-distance D [m]");
   }
   if (o.mode == "offset" && o.slope) {
-    return fail(kExitUsage, "offset mode uses the universal slope 0.05 m/deg by definition; --slope is for manual, "
+    return fail(kCmdPocket, kExitUsage, "offset mode uses the universal slope 0.05 m/deg by definition; --slope is for manual, "
                             "full and hybrid");
   }
   bool foot_needed = false;
   for (cal::Mode m : modes) foot_needed = foot_needed || needs_foot(m, o);
   if (foot_needed && o.foot.empty()) {
-    return fail(kExitUsage, fmt::format("--mode {} calibrates from the foot INS: give the foot recording with --foot F",
+    return fail(kCmdPocket, kExitUsage, fmt::format("--mode {} calibrates from the foot INS: give the foot recording with --foot F",
                                         o.mode));
   }
 
   auto csv = csv_options(o.columns, o.acc_unit, o.gyr_unit, o.rate_hz);
-  if (!csv) return fail(kExitUsage, csv.error());
+  if (!csv) return fail(kCmdPocket, kExitUsage, csv.error());
   ImuFileOptions fo;
   fo.format = o.format;
   fo.csv = *csv;
@@ -143,7 +141,7 @@ int run_pocket(const PocketCliOptions& o) {
   std::vector<nav::eval::GtPoint> points;
   if (!o.gt.empty()) {
     auto p = read_gt_points_csv(o.gt);
-    if (!p) return fail(kExitBadInput, p.error());
+    if (!p) return fail(kCmdPocket, kExitBadInput, p.error());
     points = std::move(*p);
   }
 
@@ -158,7 +156,7 @@ int run_pocket(const PocketCliOptions& o) {
   ao.gt_name = o.gt;
   ao.points = std::move(points);
   auto run = analyse_walk(file_source(o.pocket, fo), o.foot.empty() ? SampleSource{} : file_source(o.foot, fo), ao);
-  if (!run) return fail(run.error().exit_code, run.error().message);
+  if (!run) return fail(kCmdPocket, run.error().exit_code, run.error().message);
 
   if (o.json) {
     fmt::print("{}\n", pocket_report_json(*run, !all).dump(2));

@@ -17,7 +17,7 @@ namespace stepcal::app {
 namespace cal = nav::calibration;
 
 namespace {
-constexpr std::string_view kCmd = "process";
+constexpr std::string_view kCmdProcess = "process";
 }
 
 CLI::App* add_process_command(CLI::App& parent, ProcessOptions& o) {
@@ -86,7 +86,7 @@ tl::expected<void, std::string> write_track(const std::string& path, const std::
   info.origin = origin;
   const std::string text = track_text(m->run->track, *track_format_of(path), info);
   if (auto w = write_file_atomically(path, text); !w) return w;
-  fmt::print(stderr, "stepcal {}: wrote the {} trajectory ({} points) to {}\n", kCmd, cal::mode_name(m->mode),
+  fmt::print(stderr, "stepcal {}: wrote the {} trajectory ({} points) to {}\n", kCmdProcess, cal::mode_name(m->mode),
              m->run->track.points().size(), path);
   return {};
 }
@@ -94,27 +94,27 @@ tl::expected<void, std::string> write_track(const std::string& path, const std::
 }  // namespace
 
 int run_process(const ProcessOptions& o) {
-  if (!o.walk_id && !o.all_walks) return fail(kCmd, kExitUsage, "give --walk ID (see stepcal walks list) or --all");
+  if (!o.walk_id && !o.all_walks) return fail(kCmdProcess, kExitUsage, "give --walk ID (see stepcal walks list) or --all");
   if (o.all_walks && (!o.out.empty() || o.known_distance_m)) {
-    return fail(kCmd, kExitUsage, "--out and --known-distance are for one walk: use them with --walk ID, not --all");
+    return fail(kCmdProcess, kExitUsage, "--out and --known-distance are for one walk: use them with --walk ID, not --all");
   }
   if (!o.all_walks && (!o.user.empty() || o.jobs != 0)) {
-    return fail(kCmd, kExitUsage, "--user and --jobs are for --all; with --walk ID the walk says whose it is");
+    return fail(kCmdProcess, kExitUsage, "--user and --jobs are for --all; with --walk ID the walk says whose it is");
   }
   if (o.mode == "manual" && !o.known_distance_m) {
-    return fail(kCmd, kExitUsage, "manual mode needs the distance walked: --known-distance D [m]");
+    return fail(kCmdProcess, kExitUsage, "manual mode needs the distance walked: --known-distance D [m]");
   }
   std::optional<Geodetic> origin;
   if (!o.origin.empty()) {
     auto g = parse_origin(o.origin);
-    if (!g) return fail(kCmd, kExitUsage, g.error());
+    if (!g) return fail(kCmdProcess, kExitUsage, g.error());
     origin = *g;
   }
   if (!o.out.empty()) {
     auto f = track_format_of(o.out);
-    if (!f) return fail(kCmd, kExitUsage, f.error());
+    if (!f) return fail(kCmdProcess, kExitUsage, f.error());
     if (track_format_needs_origin(*f) && !origin) {
-      return fail(kCmd, kExitUsage, fmt::format("--out {} places the track on the globe: give the start's position "
+      return fail(kCmdProcess, kExitUsage, fmt::format("--out {} places the track on the globe: give the start's position "
                                                 "with --origin LAT,LON[,H]",
                                                 o.out));
     }
@@ -124,7 +124,7 @@ int run_process(const ProcessOptions& o) {
   // Opening read-write also marks walks whose recorder died as interrupted (processable).
   storage::OpenOptions open;
   open.create = false;
-  auto db = open_database(kCmd, o.db, open, code);
+  auto db = open_database(kCmdProcess, o.db, open, code);
   if (!db) return code;
   if (o.all_walks) {
     ui::ProgressBar bar("walks", 0);
@@ -147,13 +147,13 @@ int run_process(const ProcessOptions& o) {
   rq.on_progress = samples_progress(bar);
   auto a = analyse_stored_walk(*db, *o.walk_id, rq);
   bar.finish();
-  if (!a) return fail(kCmd, a.error().exit_code, a.error().message);
+  if (!a) return fail(kCmdProcess, a.error().exit_code, a.error().message);
   // The file first: a failure to write it stores no results either, so running again is clean.
   if (!o.out.empty()) {
-    if (auto w = write_track(o.out, origin, *a); !w) return fail(kCmd, kExitFailure, w.error());
+    if (auto w = write_track(o.out, origin, *a); !w) return fail(kCmdProcess, kExitFailure, w.error());
   }
   auto ids = store_mode_results(*db, *a, rq, "process");
-  if (!ids) return fail(kCmd, ids.error().exit_code, ids.error().message);
+  if (!ids) return fail(kCmdProcess, ids.error().exit_code, ids.error().message);
   if (o.json) {
     fmt::print("{}\n", stored_report_json(*a, rq, *ids, o.mode != "all").dump(2));
   } else {

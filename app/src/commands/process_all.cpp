@@ -23,7 +23,7 @@ namespace cal = nav::calibration;
 
 namespace {
 
-constexpr std::string_view kCmd = "process";
+constexpr std::string_view kCmdProcessAll = "process";
 
 enum class Outcome { ok, failed, skipped };
 
@@ -89,11 +89,11 @@ int run_process_all(storage::Database& db, const ProcessOptions& o, const std::v
   storage::WalkFilter filter;
   if (!o.user.empty()) {
     auto u = storage::find_user(db, o.user);
-    if (!u) return fail(kCmd, u.error());
+    if (!u) return fail(kCmdProcessAll, u.error());
     filter.user_id = u->id;
   }
   auto listed = storage::list_walks(db, filter);
-  if (!listed) return fail(kCmd, listed.error());
+  if (!listed) return fail(kCmdProcessAll, listed.error());
   std::vector<storage::Walk> walks = std::move(*listed);
   std::sort(walks.begin(), walks.end(), [](const auto& a, const auto& b) { return a.id < b.id; });
 
@@ -102,7 +102,7 @@ int run_process_all(storage::Database& db, const ProcessOptions& o, const std::v
   std::vector<std::size_t> todo;
   for (std::size_t i = 0; i < walks.size(); ++i) {
     auto live = storage::walk_is_being_recorded(db, walks[i].id);
-    if (!live) return fail(kCmd, live.error());
+    if (!live) return fail(kCmdProcessAll, live.error());
     if (*live) {
       lines[i] = skipped_line(walks[i], "being recorded right now; process it when the recording has ended");
     } else {
@@ -175,7 +175,7 @@ int run_process_all(storage::Database& db, const ProcessOptions& o, const std::v
     fmt::print("{} walk(s): {} processed, {} failed, {} skipped (being recorded); {} worker thread(s)\n", walks.size(),
                ok, failed, skipped, n_workers);
   }
-  for (const auto& f : failures) fmt::print(stderr, "stepcal {}: {}\n", kCmd, f);
+  for (const auto& f : failures) fmt::print(stderr, "stepcal {}: {}\n", kCmdProcessAll, f);
   return failed > 0 ? kExitFailure : kExitOk;
 }
 

@@ -24,7 +24,7 @@ CLI::App* add_profiles_command(CLI::App& parent, ProfilesOptions& o) {
 
 namespace {
 
-constexpr std::string_view kCmd = "profiles";
+constexpr std::string_view kCmdProfiles = "profiles";
 
 std::string opt(const std::optional<double>& v, const char* format) {
   return v ? fmt::format(fmt::runtime(format), *v) : std::string("-");
@@ -54,14 +54,14 @@ nlohmann::json profile_json(const storage::Profile& p, bool current) {
 
 int run_profiles(const ProfilesOptions& o) {
   int code = kExitOk;
-  auto db = open_database(kCmd, o.db, {.create = false}, code);
+  auto db = open_database(kCmdProfiles, o.db, {.create = false}, code);
   if (!db) return code;
   auto user = storage::find_user(*db, o.user);
-  if (!user) return fail(kCmd, user.error());
+  if (!user) return fail(kCmdProfiles, user.error());
   auto history = storage::profile_history(*db, user->id);
-  if (!history) return fail(kCmd, history.error());
+  if (!history) return fail(kCmdProfiles, history.error());
   auto current = storage::current_profile(*db, user->id);
-  if (!current) return fail(kCmd, current.error());
+  if (!current) return fail(kCmdProfiles, current.error());
   const std::int64_t current_id = *current ? (*current)->id : 0;
 
   if (o.json) {

@@ -25,7 +25,7 @@ namespace cal = nav::calibration;
 
 namespace {
 
-constexpr std::string_view kCmd = "record";
+constexpr std::string_view kCmdRecord = "record";
 constexpr std::size_t kFoot = 0, kPocket = 1;  // role indices in the runner and the writer
 constexpr const char* kRoleNames[] = {"foot", "pocket"};
 // Without a terminal, a plain progress line this often (wall clock).
@@ -92,13 +92,13 @@ CLI::App* add_record_command(CLI::App& parent, RecordOptions& o) {
 RecordOutcome record_walk(const RecordOptions& o, const RecordHooks& hooks) {
   auto failed = [](int code) { return RecordOutcome{code, std::nullopt}; };
   if (o.foot == o.pocket) {
-    return failed(fail(kCmd, kExitUsage, fmt::format("--foot and --pocket are both {}: give the two IMUs' ports", o.foot)));
+    return failed(fail(kCmdRecord, kExitUsage, fmt::format("--foot and --pocket are both {}: give the two IMUs' ports", o.foot)));
   }
   std::string notes = o.notes;
   if (!o.gt.empty()) {
     // Storage has no place for ground truth yet: check the file and keep its path.
     auto points = read_gt_points_csv(o.gt);
-    if (!points) return failed(fail(kCmd, kExitBadInput, points.error()));
+    if (!points) return failed(fail(kCmdRecord, kExitBadInput, points.error()));
     std::error_code ec;
     const auto abs = std::filesystem::absolute(o.gt, ec);
     notes += fmt::format("{}ground truth: {}", notes.empty() ? "" : "; ", ec ? o.gt : abs.string());
@@ -107,18 +107,18 @@ RecordOutcome record_walk(const RecordOptions& o, const RecordHooks& hooks) {
   int code = kExitOk;
   storage::OpenOptions open;
   open.create = false;  // the user must exist, so must the database: a mistyped --db is reported
-  auto db = open_database(kCmd, o.db, open, code);
+  auto db = open_database(kCmdRecord, o.db, open, code);
   if (!db) return failed(code);
   auto user = storage::find_user(*db, o.user);
   if (!user) {
     if (user.error().code == storage::StorageErrc::not_found) {
-      return failed(fail(kCmd, kExitFailure, fmt::format("no user '{}'; add them first: stepcal users add {}", o.user,
+      return failed(fail(kCmdRecord, kExitFailure, fmt::format("no user '{}'; add them first: stepcal users add {}", o.user,
                                                          o.user)));
     }
-    return failed(fail(kCmd, user.error()));
+    return failed(fail(kCmdRecord, user.error()));
   }
   auto profile = storage::current_profile(*db, user->id);
-  if (!profile) return failed(fail(kCmd, profile.error()));
+  if (!profile) return failed(fail(kCmdRecord, profile.error()));
 
   LiveNavigatorOptions nopt;
   if (*profile) {
@@ -130,7 +130,7 @@ RecordOutcome record_walk(const RecordOptions& o, const RecordHooks& hooks) {
     nopt.calibration.mode = cal::Mode::offset;
   }
   ui::StatusLine status;  // only on a terminal, at most 4 redraws/s
-  auto say = [&](const std::string& line) { status.message(fmt::format("stepcal {}: {}", kCmd, line)); };
+  auto say = [&](const std::string& line) { status.message(fmt::format("stepcal {}: {}", kCmdRecord, line)); };
   auto nav = LiveNavigator::create(nopt, {{}, [&](const cal::CalibrationEvent& e) {
                                             if (const auto* c = std::get_if<cal::OffsetConverged>(&e)) {
                                               say(fmt::format("offset converged: b = {:.3f} m (SE {:.3f} m, {} strides)",
@@ -139,7 +139,7 @@ RecordOutcome record_walk(const RecordOptions& o, const RecordHooks& hooks) {
                                               say(d->message);
                                             }
                                           }});
-  if (!nav) return failed(fail(kCmd, kExitFailure, nav.error()));
+  if (!nav) return failed(fail(kCmdRecord, kExitFailure, nav.error()));
   say(*profile ? fmt::format("user {}: hybrid calibration with the stored slope a = {:.4f} m/deg", user->name,
                              (*profile)->slope_m_per_deg)
                : fmt::format("user {} has no calibration yet: offset mode (a = {} m/deg)", user->name,
@@ -254,28 +254,28 @@ RecordOutcome record_walk(const RecordOptions& o, const RecordHooks& hooks) {
 
   if (!writer.started()) {
     // Nothing was stored: say why.
-    if (storage_error) return failed(fail(kCmd, *storage_error));
+    if (storage_error) return failed(fail(kCmdRecord, *storage_error));
     if (result.failed_role) {
       const auto& err = *result.roles[*result.failed_role].error;
-      return failed(fail(kCmd, exit_code_for(err), fmt::format("{}: {}", kRoleNames[*result.failed_role], err.message)));
+      return failed(fail(kCmdRecord, exit_code_for(err), fmt::format("{}: {}", kRoleNames[*result.failed_role], err.message)));
     }
     for (std::size_t r = 0; r < 2; ++r) {
       if (result.roles[r].error) {
-        return failed(fail(kCmd, exit_code_for(*result.roles[r].error),
+        return failed(fail(kCmdRecord, exit_code_for(*result.roles[r].error),
                            fmt::format("{}: {}", kRoleNames[r], result.roles[r].error->message)));
       }
     }
     const int c = result.end == LiveEnd::terminated ? kExitTerminated
                   : result.end == LiveEnd::interrupted ? kExitInterrupted
                                                        : kExitFailure;
-    return failed(fail(kCmd, c, "stopped before both devices were measuring; nothing was stored"));
+    return failed(fail(kCmdRecord, c, "stopped before both devices were measuring; nothing was stored"));
   }
 
   const std::int64_t walk_id = *writer.walk_id();
   auto walk = writer.finish();
   if (!walk) {
-    fail(kCmd, walk.error());
-    fmt::print(stderr, "stepcal {}: walk {} keeps what was stored; it is marked interrupted (stepcal walks show {})\n", kCmd,
+    fail(kCmdRecord, walk.error());
+    fmt::print(stderr, "stepcal {}: walk {} keeps what was stored; it is marked interrupted (stepcal walks show {})\n", kCmdRecord,
                walk_id, walk_id);
     return {kExitFailure, walk_id};
   }

@@ -17,6 +17,7 @@
 
 #include <fmt/core.h>
 
+#include "command_error.hpp"
 #include "exit_codes.hpp"
 #include "simulated/simulated_pair.hpp"
 #include "stepcal/sim/imu_model.hpp"
@@ -34,10 +35,7 @@ namespace {
 std::atomic<bool> g_stop{false};
 extern "C" void on_signal(int /*signal*/) { g_stop.store(true); }
 
-int fail(int code, const std::string& message) {
-  fmt::print(stderr, "stepcal sim: {}\n", message);
-  return code;
-}
+constexpr std::string_view kCmdSim = "sim";
 
 int walk_error_exit(const sim::WalkError& e) {
   return e.code == sim::WalkErrc::io ? kExitBadInput : kExitUsage;
@@ -74,11 +72,11 @@ int write_mtb_files(std::vector<SimulatedSensor>& sensors, const sim::Walk& walk
   for (auto& s : sensors) {
     const std::string path = dir + "/" + s.role + ".mtb";
     std::ofstream f(path, std::ios::binary | std::ios::trunc);
-    if (!f) return fail(kExitFailure, fmt::format("cannot write '{}': {}; check the folder's permissions", path, std::strerror(errno)));
+    if (!f) return fail(kCmdSim, kExitFailure, fmt::format("cannot write '{}': {}; check the folder's permissions", path, std::strerror(errno)));
     const std::uint64_t packets = write_mtb(s.config, walk.duration_ns(), [&f](std::span<const std::uint8_t> bytes) {
       f.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
     });
-    if (!f.flush()) return fail(kExitFailure, fmt::format("writing '{}' failed (disk full?)", path));
+    if (!f.flush()) return fail(kCmdSim, kExitFailure, fmt::format("writing '{}' failed (disk full?)", path));
     fmt::print(stderr, "wrote {} ({} MTData2 packets)\n", path, packets);
   }
   return kExitOk;
@@ -106,7 +104,7 @@ int serve_ptys(std::vector<SimulatedSensor>& sensors, const SimOptions& o) {
   ptys.reserve(endpoints.size());
   for (std::size_t i = 0; i < endpoints.size(); ++i) {
     auto pty = transport::PtyPair::open();
-    if (!pty) return fail(kExitFailure, pty.error());
+    if (!pty) return fail(kCmdSim, kExitFailure, pty.error());
     ptys.push_back(std::move(*pty));
   }
   for (std::size_t i = 0; i < endpoints.size(); ++i) {
@@ -126,7 +124,7 @@ int serve_ptys(std::vector<SimulatedSensor>& sensors, const SimOptions& o) {
   std::signal(SIGTERM, on_signal);
   sim::SimServer server(std::move(links), opt);
   auto report = server.run();
-  if (!report) return fail(kExitFailure, report.error());
+  if (!report) return fail(kCmdSim, kExitFailure, report.error());
   for (const auto& l : report->links) {
     fmt::print(stderr, "{}: {} bytes out, {} in, {} dropped (host not reading)\n", l.name, l.bytes_out, l.bytes_in,
                l.bytes_dropped);
@@ -195,10 +193,10 @@ CLI::App* add_sim_command(CLI::App& parent, SimOptions& o) {
 }
 
 int run_sim(const SimOptions& o) {
-  if (!o.pty && o.out_dir.empty()) return fail(kExitUsage, "give --pty (serve the devices) or --out DIR (write .mtb files)");
-  if (!o.user && !o.slope_m_per_deg) return fail(kExitUsage, "give --user 1..4 or --slope A --offset B (the walker's true step-length model)");
+  if (!o.pty && o.out_dir.empty()) return fail(kCmdSim, kExitUsage, "give --pty (serve the devices) or --out DIR (write .mtb files)");
+  if (!o.user && !o.slope_m_per_deg) return fail(kCmdSim, kExitUsage, "give --user 1..4 or --slope A --offset B (the walker's true step-length model)");
   if (1000 % o.rate_hz != 0) {
-    return fail(kExitUsage, fmt::format("--rate {}: the simulated devices sample at 1000 Hz; choose a rate that "
+    return fail(kCmdSim, kExitUsage, fmt::format("--rate {}: the simulated devices sample at 1000 Hz; choose a rate that "
                                         "divides it (e.g. 50, 100, 200, 500)", o.rate_hz));
   }
 
@@ -207,17 +205,17 @@ int run_sim(const SimOptions& o) {
   if (!route && (o.route.find('/') != std::string::npos || o.route.find('.') != std::string::npos)) {
     route = sim::load_route(o.route);
   }
-  if (!route) return fail(walk_error_exit(route.error()), route.error().message);
+  if (!route) return fail(kCmdSim, walk_error_exit(route.error()), route.error().message);
 
   sim::WalkResult<sim::UserModel> user =
       o.user ? sim::user_preset(*o.user)
              : sim::validate_user(sim::custom_user(o.slope_m_per_deg.value_or(0.05), o.offset_m.value_or(-0.6)));
-  if (!user) return fail(kExitUsage, user.error().message);
+  if (!user) return fail(kCmdSim, kExitUsage, user.error().message);
 
   sim::WalkOptions walk_options;
   walk_options.seed = o.seed;
   auto walk = sim::make_walk(*route, *user, walk_options);
-  if (!walk) return fail(walk_error_exit(walk.error()), walk.error().message);
+  if (!walk) return fail(kCmdSim, walk_error_exit(walk.error()), walk.error().message);
 
   double distance_m = 0.0;
   for (const auto& s : walk->strides()) distance_m += s.length_m;
@@ -229,10 +227,10 @@ int run_sim(const SimOptions& o) {
     if (dir->empty()) continue;
     std::error_code ec;
     std::filesystem::create_directories(*dir, ec);
-    if (ec) return fail(kExitFailure, fmt::format("cannot create folder '{}': {}", *dir, ec.message()));
+    if (ec) return fail(kCmdSim, kExitFailure, fmt::format("cannot create folder '{}': {}", *dir, ec.message()));
   }
   if (!o.truth_dir.empty()) {
-    if (auto r = sim::write_truth_csv(o.truth_dir, *walk, o.rate_hz); !r) return fail(kExitFailure, r.error().message);
+    if (auto r = sim::write_truth_csv(o.truth_dir, *walk, o.rate_hz); !r) return fail(kCmdSim, kExitFailure, r.error().message);
     fmt::print(stderr, "wrote ground truth to {}\n", o.truth_dir);
   }
 

@@ -48,7 +48,7 @@ CLI::App* add_users_command(CLI::App& parent, UsersOptions& o) {
 
 namespace {
 
-constexpr std::string_view kCmd = "users";
+constexpr std::string_view kCmdUsers = "users";
 
 nlohmann::json user_json(const storage::User& u, const storage::UserUsage& usage,
                          const std::optional<storage::Profile>& current) {
@@ -77,22 +77,22 @@ int run_add(storage::Database& db, const UsersOptions& o) {
   u.height_m = o.height_m;
   u.notes = o.notes;
   auto added = storage::add_user(db, u);
-  if (!added) return fail(kCmd, added.error());
+  if (!added) return fail(kCmdUsers, added.error());
   fmt::print("added user '{}' (id {}) to {}\n", added->name, added->id, db.path());
   return kExitOk;
 }
 
 int run_list(storage::Database& db, const UsersOptions& o) {
   auto users = storage::list_users(db);
-  if (!users) return fail(kCmd, users.error());
+  if (!users) return fail(kCmdUsers, users.error());
   nlohmann::json out = nlohmann::json::array();
   std::string table = fmt::format("{:>4}  {:<20} {:>8} {:>6} {:>8} {:>15}  {}\n", "id", "name", "height_m", "walks",
                                   "profiles", "slope_m_per_deg", "created");
   for (const auto& u : *users) {
     auto usage = storage::user_usage(db, u.id);
-    if (!usage) return fail(kCmd, usage.error());
+    if (!usage) return fail(kCmdUsers, usage.error());
     auto current = storage::current_profile(db, u.id);
-    if (!current) return fail(kCmd, current.error());
+    if (!current) return fail(kCmdUsers, current.error());
     out.push_back(user_json(u, *usage, *current));
     table += fmt::format("{:>4}  {:<20} {:>8} {:>6} {:>8} {:>15}  {}\n", u.id, u.name,
                          u.height_m ? fmt::format("{:.2f}", *u.height_m) : "-", usage->walks, usage->profiles,
@@ -111,13 +111,13 @@ int run_list(storage::Database& db, const UsersOptions& o) {
 
 int run_show(storage::Database& db, const UsersOptions& o) {
   auto u = storage::find_user(db, o.name);
-  if (!u) return fail(kCmd, u.error());
+  if (!u) return fail(kCmdUsers, u.error());
   auto usage = storage::user_usage(db, u->id);
-  if (!usage) return fail(kCmd, usage.error());
+  if (!usage) return fail(kCmdUsers, usage.error());
   auto current = storage::current_profile(db, u->id);
-  if (!current) return fail(kCmd, current.error());
+  if (!current) return fail(kCmdUsers, current.error());
   auto walks = storage::list_walks(db, {u->id});
-  if (!walks) return fail(kCmd, walks.error());
+  if (!walks) return fail(kCmdUsers, walks.error());
   if (o.json) {
     auto j = user_json(*u, *usage, *current);
     j["walk_ids"] = nlohmann::json::array();
@@ -149,7 +149,7 @@ int run_show(storage::Database& db, const UsersOptions& o) {
 
 int run_remove(storage::Database& db, const UsersOptions& o) {
   auto removed = storage::remove_user(db, o.name, o.force);
-  if (!removed) return fail(kCmd, removed.error());
+  if (!removed) return fail(kCmdUsers, removed.error());
   fmt::print("removed user '{}' with {} walk(s) and {} calibration profile(s)\n", o.name, removed->walks,
              removed->profiles);
   return kExitOk;
@@ -162,7 +162,7 @@ int run_users(const UsersOptions& o) {
   storage::OpenOptions open;
   open.create = o.action == A::add;  // reading a database that is not there is an error, not a new file
   int code = kExitOk;
-  auto db = open_database(kCmd, o.db, open, code);
+  auto db = open_database(kCmdUsers, o.db, open, code);
   if (!db) return code;
   switch (o.action) {
     case A::add: return run_add(*db, o);

@@ -58,7 +58,7 @@ CLI::App* add_walks_command(CLI::App& parent, WalksOptions& o) {
 
 namespace {
 
-constexpr std::string_view kCmd = "walks";
+constexpr std::string_view kCmdWalks = "walks";
 
 nlohmann::json device_json(const std::optional<std::uint64_t>& id) {
   return id ? nlohmann::json(format_device_id(*id)) : nlohmann::json(nullptr);
@@ -105,11 +105,11 @@ int run_list(storage::Database& db, const WalksOptions& o) {
   storage::WalkFilter filter;
   if (!o.user.empty()) {
     auto u = storage::find_user(db, o.user);
-    if (!u) return fail(kCmd, u.error());
+    if (!u) return fail(kCmdWalks, u.error());
     filter.user_id = u->id;
   }
   auto walks = storage::list_walks(db, filter);
-  if (!walks) return fail(kCmd, walks.error());
+  if (!walks) return fail(kCmdWalks, walks.error());
   if (o.json) {
     nlohmann::json out = nlohmann::json::array();
     for (const auto& w : *walks) out.push_back(walk_json(w));
@@ -132,11 +132,11 @@ int run_list(storage::Database& db, const WalksOptions& o) {
 
 int run_show(storage::Database& db, const WalksOptions& o) {
   auto w = storage::find_walk(db, o.walk_id);
-  if (!w) return fail(kCmd, w.error());
+  if (!w) return fail(kCmdWalks, w.error());
   auto roles = storage::walk_roles(db, w->id);
-  if (!roles) return fail(kCmd, roles.error());
+  if (!roles) return fail(kCmdWalks, roles.error());
   auto results = storage::list_results(db, w->id);
-  if (!results) return fail(kCmd, results.error());
+  if (!results) return fail(kCmdWalks, results.error());
   if (o.json) {
     auto j = walk_json(*w);
     j["roles"] = nlohmann::json::array();
@@ -170,15 +170,15 @@ int run_show(storage::Database& db, const WalksOptions& o) {
 
 int run_export(storage::Database& db, const WalksOptions& o) {
   auto w = storage::find_walk(db, o.walk_id);
-  if (!w) return fail(kCmd, w.error());
+  if (!w) return fail(kCmdWalks, w.error());
   auto roles = storage::walk_roles(db, w->id);
-  if (!roles) return fail(kCmd, roles.error());
+  if (!roles) return fail(kCmdWalks, roles.error());
   auto results = storage::list_results(db, w->id);
-  if (!results) return fail(kCmd, results.error());
+  if (!results) return fail(kCmdWalks, results.error());
   namespace fs = std::filesystem;
   std::error_code ec;
   fs::create_directories(o.out_dir, ec);
-  if (ec) return fail(kCmd, kExitFailure, fmt::format("cannot create '{}': {}", o.out_dir, ec.message()));
+  if (ec) return fail(kCmdWalks, kExitFailure, fmt::format("cannot create '{}': {}", o.out_dir, ec.message()));
   // Check every target first, so an export never stops half-way over an existing file.
   std::vector<std::string> targets;
   for (const auto& r : *roles) targets.push_back((fs::path(o.out_dir) / (std::string(storage::role_name(r.role)) + ".mtb")).string());
@@ -187,7 +187,7 @@ int run_export(storage::Database& db, const WalksOptions& o) {
   if (!o.force) {
     for (const auto& t : targets) {
       if (fs::exists(t, ec)) {
-        return fail(kCmd, kExitFailure, fmt::format("'{}' exists; choose another folder or add --force to replace it", t));
+        return fail(kCmdWalks, kExitFailure, fmt::format("'{}' exists; choose another folder or add --force to replace it", t));
       }
     }
   }
@@ -198,7 +198,7 @@ int run_export(storage::Database& db, const WalksOptions& o) {
   for (std::size_t i = 0; i < roles->size(); ++i) {
     const auto& r = (*roles)[i];
     std::ofstream f(targets[i], std::ios::binary | std::ios::trunc);
-    if (!f) return fail(kCmd, kExitFailure, fmt::format("cannot write '{}': {}", targets[i], std::strerror(errno)));
+    if (!f) return fail(kCmdWalks, kExitFailure, fmt::format("cannot write '{}': {}", targets[i], std::strerror(errno)));
     std::uint32_t crc = 0;
     std::int64_t bytes = 0;
     auto read = storage::for_each_chunk(db, w->id, r.role, [&](const storage::ChunkView& c) {
@@ -207,8 +207,8 @@ int run_export(storage::Database& db, const WalksOptions& o) {
       bytes += static_cast<std::int64_t>(c.bytes.size());
       return static_cast<bool>(f);
     });
-    if (!read) return fail(kCmd, read.error());
-    if (!f.flush()) return fail(kCmd, kExitFailure, fmt::format("writing '{}' failed (disk full?)", targets[i]));
+    if (!read) return fail(kCmdWalks, read.error());
+    if (!f.flush()) return fail(kCmdWalks, kExitFailure, fmt::format("writing '{}' failed (disk full?)", targets[i]));
     auto rj = role_json(r);
     rj["file"] = fs::path(targets[i]).filename().string();
     rj["file_bytes"] = bytes;
@@ -222,14 +222,14 @@ int run_export(storage::Database& db, const WalksOptions& o) {
   for (const auto& r : *results) meta["results"].push_back(result_json(r));
   std::ofstream m(meta_path, std::ios::trunc);
   m << meta.dump(2) << '\n';
-  if (!m.flush()) return fail(kCmd, kExitFailure, fmt::format("writing '{}' failed (disk full?)", meta_path));
+  if (!m.flush()) return fail(kCmdWalks, kExitFailure, fmt::format("writing '{}' failed (disk full?)", meta_path));
   fmt::print(stderr, "wrote {}\n", meta_path);
   return kExitOk;
 }
 
 int run_remove(storage::Database& db, const WalksOptions& o) {
   auto r = storage::remove_walk(db, o.walk_id, o.force);
-  if (!r) return fail(kCmd, r.error());
+  if (!r) return fail(kCmdWalks, r.error());
   fmt::print("removed walk {} ({} chunks, {} results{})\n", o.walk_id, r->chunks, r->results,
              r->profiles_detached > 0 ? fmt::format("; {} profile(s) kept without their source walk", r->profiles_detached)
                                       : "");
@@ -241,7 +241,7 @@ int run_remove(storage::Database& db, const WalksOptions& o) {
 int run_walks(const WalksOptions& o) {
   using A = WalksOptions::Action;
   int code = kExitOk;
-  auto db = open_database(kCmd, o.db, {.create = false}, code);
+  auto db = open_database(kCmdWalks, o.db, {.create = false}, code);
   if (!db) return code;
   switch (o.action) {
     case A::list: return run_list(*db, o);

@@ -4,20 +4,18 @@
 
 #include <fmt/core.h>
 
+#include "format/number_text.hpp"
+
 namespace stepcal::app {
 
 namespace cal = nav::calibration;
 
 namespace {
 
-double sec(std::int64_t ns) { return static_cast<double>(ns) * 1e-9; }
-
 nlohmann::json num(double v, double scale = 1e6) {
   if (!std::isfinite(v)) return nullptr;
   return std::round(v * scale) / scale;
 }
-
-std::string fnum(double v, const char* f) { return std::isfinite(v) ? fmt::format(fmt::runtime(f), v) : "-"; }
 
 const char* table3_name(cal::Mode m) {
   switch (m) {

@@ -16,6 +16,7 @@ bool starts_with_xbus_preamble(const std::string& path) {
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(std::fopen(path.c_str(), "rb"), &std::fclose);
   return f && std::fgetc(f.get()) == 0xFA;
 }
+}  // namespace
 
 bool looks_like_xbus(const std::string& path) {
   const auto dot = path.rfind('.');
@@ -24,7 +25,6 @@ bool looks_like_xbus(const std::string& path) {
   if (ext == ".csv" || ext == ".txt") return false;
   return starts_with_xbus_preamble(path);
 }
-}  // namespace
 
 void add_csv_column_options(CLI::App* cmd, std::string& columns, std::string& acc_unit, std::string& gyr_unit) {
   cmd->add_option("--acc-unit", acc_unit, "Unit of the CSV accelerometer columns")

@@ -14,6 +14,10 @@
 
 namespace stepcal::app {
 
+// Whether `path` holds Xbus bytes: by its extension (.mtb/.bin yes, .csv/.txt no), else
+// by its first byte (the preamble 0xFA).
+bool looks_like_xbus(const std::string& path);
+
 struct ImuFileOptions {
   std::string format = "auto";  // auto | xbus | csv (auto: .mtb/.bin or a first byte 0xFA is Xbus)
   ImuCsvOptions csv;            // columns, units, rate (CSV)

@@ -15,11 +15,6 @@ void add_db_option(CLI::App* cmd, std::string& db_path) {
                   "~/.local/share/stepcal/stepcal.db)");
 }
 
-int fail(std::string_view command, int exit_code, const std::string& message) {
-  fmt::print(stderr, "stepcal {}: {}\n", command, message);
-  return exit_code;
-}
-
 int fail(std::string_view command, const storage::StorageError& error) {
   using storage::StorageErrc;
   const bool bad_file = error.code == StorageErrc::not_a_database || error.code == StorageErrc::corrupt ||

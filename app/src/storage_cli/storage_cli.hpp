@@ -9,6 +9,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "command_error.hpp"
 #include "stepcal/storage/database.hpp"
 #include "stepcal/storage/error.hpp"
 
@@ -25,8 +26,8 @@ std::optional<storage::Database> open_database(std::string_view command, const s
 
 // Prints "stepcal <command>: <error>" and returns the exit code for it: 3 when the
 // database file itself is the problem (missing, not a database, damaged, too new), else 1.
+// (The plain fail(command, exit_code, message) is in command_error.hpp.)
 int fail(std::string_view command, const storage::StorageError& error);
-int fail(std::string_view command, int exit_code, const std::string& message);
 
 // "2026-05-01 12:34:56Z" (UTC).
 std::string format_utc(std::int64_t unix_ns);

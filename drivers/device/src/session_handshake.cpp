@@ -15,8 +15,6 @@ using transport::TransportErrc;
 
 namespace {
 
-std::string seconds_text(std::int64_t ns) { return fmt::format("{:.1f}", static_cast<double>(ns) * 1e-9); }
-
 std::string bid_text(std::uint8_t bid) {
   return bid == xbus::kBidMaster ? std::string() : fmt::format(" of the device at BID {}", bid);
 }

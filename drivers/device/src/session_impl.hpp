@@ -20,12 +20,16 @@
 #include <vector>
 
 #include <boost/asio/steady_timer.hpp>
+#include <fmt/core.h>
 
 #include "stepcal/device/packet_stream.hpp"
 #include "stepcal/device/session.hpp"
 #include "stepcal/xbus/parser.hpp"
 
 namespace stepcal::device {
+
+// "1.5": a duration in seconds with one decimal, for messages.
+inline std::string seconds_text(std::int64_t ns) { return fmt::format("{:.1f}", static_cast<double>(ns) * 1e-9); }
 
 std::int64_t steady_now_ns() noexcept;
 

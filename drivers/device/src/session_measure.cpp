@@ -10,7 +10,6 @@
 namespace stepcal::device {
 
 namespace {
-std::string seconds_text(std::int64_t ns) { return fmt::format("{:.1f}", static_cast<double>(ns) * 1e-9); }
 Millis to_millis(std::int64_t ns) { return Millis{std::max<std::int64_t>(1, (ns + 999'999) / 1'000'000)}; }
 }  // namespace
 

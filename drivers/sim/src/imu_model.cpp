@@ -6,12 +6,14 @@
 #include <cstdio>
 #include <utility>
 
+#include "sim_angles.hpp"
+
 namespace stepcal::sim {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
+using detail_angles::kDeg;
+using detail_angles::kPi;
 constexpr double kNs = 1e-9;
 
 // WGS-84 (NIMA TR8350.2, 3rd ed., tables 3.1, 3.3, 3.4).

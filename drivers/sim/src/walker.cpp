@@ -12,6 +12,8 @@
 
 #include "stepcal/sim/detail/gait_kinematics.hpp"
 
+#include "sim_angles.hpp"
+
 namespace stepcal::sim {
 
 using detail::Curve;
@@ -41,8 +43,8 @@ double Walk::thigh_pitch_rad(std::int64_t t_ns) const {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
+using detail_angles::kDeg;
+using detail_angles::kPi;
 
 // Deterministic on every platform: mt19937_64 is fully specified, the distributions are ours.
 class Rng {

@@ -6,11 +6,12 @@
 #include <limits>
 
 #include "stepcal/nav/calibration/robust.hpp"
+#include "not_a_number.hpp"
 
 namespace stepcal::nav::calibration {
 
 namespace {
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+using detail::kNaN;
 
 std::string fmt(const char* f, double a, double b = 0.0) {
   char buf[256];

@@ -6,11 +6,13 @@
 #include <limits>
 #include <utility>
 
+#include "not_a_number.hpp"
+
 namespace stepcal::nav::calibration {
 
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+using detail::kNaN;
 
 NavResult<void> bad(const std::string& what) {
   return nav_error(NavErrc::bad_options, "calibration: " + what);

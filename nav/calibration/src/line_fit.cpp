@@ -4,11 +4,13 @@
 #include <cmath>
 #include <limits>
 
+#include "not_a_number.hpp"
+
 namespace stepcal::nav::calibration {
 
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+using detail::kNaN;
 
 std::optional<LineEstimate> make_estimate(std::size_t n, double mx, double my, double sxx, double sxy, double syy) {
   if (n < 2 || !(sxx > 0.0)) return std::nullopt;

@@ -5,11 +5,12 @@
 #include <limits>
 
 #include "stepcal/nav/calibration/robust.hpp"
+#include "not_a_number.hpp"
 
 namespace stepcal::nav::calibration {
 
 namespace {
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+using detail::kNaN;
 }  // namespace
 
 OffsetEstimator::OffsetEstimator(double slope, double prior, const OutlierOptions& outliers)
