@@ -27,6 +27,7 @@ class DeviceCategory final : public std::error_category {
       case DeviceErrc::reconnect_timeout: return "the device did not come back";
       case DeviceErrc::stop_timeout: return "the device did not acknowledge GoToConfig at stop";
       case DeviceErrc::transport_error: return "input/output error on the port";
+      case DeviceErrc::other_device: return "another device answered at the port";
     }
     return "unknown device error";
   }
@@ -59,6 +60,7 @@ std::string_view device_errc_name(DeviceErrc e) noexcept {
     case DeviceErrc::reconnect_timeout: return "reconnect_timeout";
     case DeviceErrc::stop_timeout: return "stop_timeout";
     case DeviceErrc::transport_error: return "transport_error";
+    case DeviceErrc::other_device: return "other_device";
   }
   return "unknown";
 }

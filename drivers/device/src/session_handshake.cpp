@@ -288,6 +288,17 @@ void Session::Impl::queue_requests() {
   add(xbus::req_did(), mid::device_id, "ReqDID", false, [this, fails](const xbus::MessageView& m) {
     auto id = xbus::parse_device_id(m);
     if (!id) return fails("ReqDID", id.error(), m);
+    if (reconnecting_ && measured_id_ && *id != *measured_id_) {
+      // Not the device that went away: its data must not continue that device's stream.
+      return std::optional<SessionError>(SessionError{
+          make_error_code(DeviceErrc::other_device),
+          fmt::format("after the disconnect, {} answers as device {}, not {}: another device has the port; waiting "
+                      "for {}",
+                      name_, id->to_string(), measured_id_->to_string(), measured_id_->to_string()),
+          {},
+          {},
+          {}});
+    }
     info_.master.device_id = *id;
     return std::optional<SessionError>();
   });

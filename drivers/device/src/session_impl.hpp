@@ -145,6 +145,9 @@ class Session::Impl : public std::enable_shared_from_this<Session::Impl> {
   int attempts_ = 0;
   std::vector<xbus::OutputConfigEntry> requested_output_;
   bool reconnecting_ = false;       // a disconnect happened; handshakes may be retried
+  // The master's id when the session last entered measurement: a reconnect must find
+  // that device again.
+  std::optional<xbus::DeviceId> measured_id_;
   bool stop_requested_ = false;
 
   // Measurement.

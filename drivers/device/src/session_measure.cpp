@@ -36,6 +36,7 @@ void Session::Impl::enter_measuring() {
   streams_ = std::move(streams);
   for (auto& s : streams_) s.restart();
   state_ = SessionState::measuring;
+  measured_id_ = info_.master.device_id;
   last_data_ns_ = steady_now_ns();
   stalled_ = false;
   arm(stall_timer_, opt_.stall_timeout, &Impl::on_stall_check);

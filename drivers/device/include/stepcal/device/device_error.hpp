@@ -31,6 +31,7 @@ enum class DeviceErrc {
   reconnect_timeout,     // a disconnected device did not come back in time
   stop_timeout,          // GoToConfig at stop was not acknowledged in time
   transport_error,       // a read, write or baud change failed for another reason
+  other_device,          // after a reconnect, another device answered at the port
 };
 
 const std::error_category& device_category() noexcept;

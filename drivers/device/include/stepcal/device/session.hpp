@@ -38,7 +38,11 @@
 // Disconnect (a read or write fails with `disconnected`, e.g. the device was
 // unplugged) → `disconnected` at once. Sessions built with a TransportOpener and
 // options.reconnect reopen the port every reconnect_period and repeat the handshake
-// (`connected` again), for up to reconnect_timeout; others end with `failed`.
+// (`connected` again), for up to reconnect_timeout; others end with `failed`. Only the
+// device that was measuring counts as back: when another one answers ReqDID at the path
+// (a port name reused for another device, e.g. a freed /dev/pts/N), the session lets
+// go of it (other_device, kept as the last error) and keeps waiting, so a stream never
+// mixes two devices' data.
 //
 // stop(): GoToConfig until acknowledged or stop_timeout, then `stopped` (its error is
 // stop_timeout when the ack never came) and the port is closed.
