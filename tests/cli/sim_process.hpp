@@ -1,15 +1,23 @@
 #pragma once
-// `stepcal sim ARGS --pty` as a child process for CLI tests: the pseudo-terminal paths
-// it prints (foot first), SIGINT and reaped on destruction.
+// `stepcal sim ARGS --pty` as a child process for CLI tests: the port paths it prints
+// (foot first), SIGINT and reaped on destruction.
+//
+// The ports are named in a private folder (--link-dir): symlinks that vanish when a port
+// goes away. A /dev/pts/N number is reused by the kernel as soon as it is free, so a
+// recorder of this test still trying to reconnect to /dev/pts/N after its simulator
+// ended (or unplugged a device) would open, lock and talk to a pseudo-terminal of
+// another test running in parallel; by name it finds nothing and keeps waiting.
 #include <doctest/doctest.h>
 
 #include <fcntl.h>
 #include <poll.h>
+#include <stdlib.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -20,6 +28,11 @@ class SimProcess {
  public:
   // `stderr_path`: where the simulator's messages go (its summary: packets sent per device).
   SimProcess(std::vector<std::string> args, int ports, const std::string& stderr_path = "/dev/null") {
+    std::string tmpl = (std::filesystem::temp_directory_path() / "stepcal-ports-XXXXXX").string();
+    REQUIRE(::mkdtemp(tmpl.data()) != nullptr);
+    link_dir_ = tmpl;
+    args.push_back("--link-dir");
+    args.push_back(link_dir_);
     int out[2];
     REQUIRE(::pipe(out) == 0);
     const char* err_path = stderr_path.c_str();
@@ -59,6 +72,8 @@ class SimProcess {
       ::waitpid(pid_, &status, 0);
     }
     ::close(out_);
+    std::error_code ec;
+    std::filesystem::remove_all(link_dir_, ec);
   }
   // Waits for the simulator to end on its own (the walk finished); its exit status.
   int wait_exit() {
@@ -72,6 +87,7 @@ class SimProcess {
  private:
   pid_t pid_ = -1;
   int out_ = -1;
+  std::string link_dir_;
 };
 
 }  // namespace stepcal::test

@@ -178,6 +178,9 @@ int run_demo(const DemoOptions& o) {
   const std::string gt = (fs::path(bld_truth) / "gt_points.csv").string();
   const std::string geojson = (fs::path(dir) / "building.geojson").string();
   const std::string plots = (fs::path(dir) / "plots").string();
+  // The simulated ports by name (symlinks that go away with the simulator), as udev names
+  // real ones: nothing else can ever be opened under them, whatever /dev/pts/N is reused for.
+  const std::string ports_dir = (fs::path(dir) / "ports").string();
 
   auto truth = sim::user_preset(o.user);
   if (!truth) return fail(truth.error().message);
@@ -204,7 +207,7 @@ int run_demo(const DemoOptions& o) {
                               cal_walk->duration_s / 60.0, cal_walk->distance_m));
   {
     auto sim = demo.start_sim({"sim", "--route", "calibration", "--user", user_arg, "--seed", seed, "--pty", "--truth",
-                               cal_truth});
+                               cal_truth, "--link-dir", ports_dir});
     if (!sim) return fail(sim.error());
     const auto& ports = sim->second;
     if (int rc = step(demo.run({"record", "--user", user, "--foot", ports[0], "--pocket", ports[1], "--duration",
@@ -227,7 +230,7 @@ int run_demo(const DemoOptions& o) {
                               bld_walk->duration_s / 60.0, bld_walk->distance_m));
   {
     auto sim = demo.start_sim({"sim", "--route", "building", "--user", user_arg, "--seed", seed2, "--pty", "--truth",
-                               bld_truth});
+                               bld_truth, "--link-dir", ports_dir});
     if (!sim) return fail(sim.error());
     const auto& ports = sim->second;
     if (int rc = step(demo.run({"record", "--user", user, "--foot", ports[0], "--pocket", ports[1], "--duration",

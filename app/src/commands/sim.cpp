@@ -104,16 +104,32 @@ int serve_ptys(std::vector<SimulatedSensor>& sensors, const SimOptions& o) {
   std::vector<transport::PtyPair> ptys;
   std::vector<sim::SimLink> links;
   ptys.reserve(endpoints.size());
+  if (!o.link_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(o.link_dir, ec);
+    if (ec) return fail(kExitFailure, fmt::format("cannot create folder '{}': {}", o.link_dir, ec.message()));
+  }
   for (std::size_t i = 0; i < endpoints.size(); ++i) {
-    auto pty = transport::PtyPair::open();
+    transport::PtyOptions po;
+    if (!o.link_dir.empty()) po.link_path = (std::filesystem::path(o.link_dir) / (o.bus ? "bus" : sensors[i].role)).string();
+    auto pty = transport::PtyPair::open(po);
     if (!pty) return fail(kExitFailure, pty.error());
     ptys.push_back(std::move(*pty));
   }
+  const sim::SimServer* running = nullptr;  // set below, for the walk time of an unplug
   for (std::size_t i = 0; i < endpoints.size(); ++i) {
     auto& pty = ptys[i];
-    links.push_back(sim::SimLink{pty.master_fd(), endpoints[i].get(), o.bus ? "bus" : sensors[i].role,
-                                 [&pty] { return pty.line_baud(); }, [&pty] { return pty.unread_by_host(); },
-                                 [&pty] { pty.hang_up(); }});
+    std::string name = o.bus ? "bus" : sensors[i].role;
+    // The unplug is announced once the port is gone (the symlink removed, the pty hung
+    // up), so that a script or test can wait for the event instead of guessing its time.
+    auto hang_up = [&pty, &running, name] {
+      pty.hang_up();
+      fmt::print(stderr, "{}: unplugged at walk time {:.1f} s (its port hung up)\n", name,
+                 running != nullptr ? static_cast<double>(running->walk_ns()) * 1e-9 : 0.0);
+      std::fflush(stderr);
+    };
+    links.push_back(sim::SimLink{pty.master_fd(), endpoints[i].get(), name, [&pty] { return pty.line_baud(); },
+                                 [&pty] { return pty.unread_by_host(); }, std::move(hang_up)});
     fmt::print("{}\n", pty.path());  // foot first, one per line: scripts read these
   }
   std::fflush(stdout);
@@ -125,6 +141,7 @@ int serve_ptys(std::vector<SimulatedSensor>& sensors, const SimOptions& o) {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   sim::SimServer server(std::move(links), opt);
+  running = &server;
   auto report = server.run();
   if (!report) return fail(kExitFailure, report.error());
   for (const auto& l : report->links) {
@@ -134,7 +151,8 @@ int serve_ptys(std::vector<SimulatedSensor>& sensors, const SimOptions& o) {
   for (std::size_t i = 0; i < endpoints.size(); ++i) {
     // What a recorder should have received (the packets of a bus are counted per device).
     if (const auto* d = dynamic_cast<const sim::SimDevice*>(endpoints[i].get())) {
-      fmt::print(stderr, "{}: {} MTData2 packets sent\n", sensors[i].role, d->stats().packets_sent);
+      fmt::print(stderr, "{}: {} MTData2 packets sent, {} of them in measurement the host started\n", sensors[i].role,
+                 d->stats().packets_sent, d->stats().host_packets_sent);
     }
   }
   fmt::print(stderr, "stopped: {} at walk time {:.1f} s\n", sim::stop_reason_name(report->reason),
@@ -169,6 +187,12 @@ CLI::App* add_sim_command(CLI::App& parent, SimOptions& o) {
       ->needs(pty);
   cmd->add_option("--truth", o.truth_dir, "Write the ground truth CSVs into this folder");
   cmd->add_flag("--realtime", o.realtime, "With --pty: run at wall-clock pace (default: as fast as it is read)")
+      ->needs(pty);
+  cmd->add_option("--link-dir", o.link_dir,
+                  "With --pty: also name the ports DIR/foot and DIR/pocket (DIR/bus with --bus), symlinks printed "
+                  "instead of /dev/pts/N and removed when a port goes away (an unplug, the end), as udev's "
+                  "/dev/serial/by-id names are. A recorder waiting to reconnect then finds nothing there, never a "
+                  "pseudo-terminal that another program opened since under the freed number")
       ->needs(pty);
   cmd->add_option("--unplug", o.unplug,
                   "With --pty: unplug one IMU for good S seconds into the walk (it goes silent and its port hangs "

@@ -23,6 +23,7 @@ struct SimOptions {
   std::string truth_dir;              // write the ground truth CSVs here
   bool realtime = false;              // with --pty: pace the walk by the wall clock
   std::string unplug;                 // "ROLE:S": that IMU goes silent for good S s into the walk
+  std::string link_dir;               // with --pty: name the ports DIR/foot, DIR/pocket (DIR/bus)
 };
 
 CLI::App* add_sim_command(CLI::App& parent, SimOptions& options);
