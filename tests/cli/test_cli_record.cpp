@@ -64,10 +64,13 @@ struct Lab {
   }
 };
 
-// "foot: 21686 MTData2 packets sent" from the simulator's stderr.
+// What the recorder must store of `role`: "foot: 21690 MTData2 packets sent, 21686 of them in
+// measurement the host started" from the simulator's stderr gives 21686. The rest were sent
+// by the device found streaming before the recorder's GoToConfig reached it (none or a few,
+// as the machine's load has it) and are rightly not stored.
 std::int64_t packets_sent(const std::string& sim_err, const std::string& role) {
   std::smatch m;
-  const std::regex re(role + ": ([0-9]+) MTData2 packets sent");
+  const std::regex re(role + ": [0-9]+ MTData2 packets sent, ([0-9]+) of them in measurement the host started");
   REQUIRE_MESSAGE(std::regex_search(sim_err, m, re), sim_err);
   return std::stoll(m[1]);
 }

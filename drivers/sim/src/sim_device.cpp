@@ -345,6 +345,11 @@ void SimDevice::emit_frame(std::uint8_t m, std::span<const std::uint8_t> payload
   }
   if (is_packet) {
     ++stats_.packets_sent;
+    if (host_period_) ++stats_.host_packets_sent;
+    if (host_period_ && cfg_.faults.disconnect_after_packets > 0 &&
+        ++host_period_packets_ == cfg_.faults.disconnect_after_packets) {
+      disconnect_at_ = std::min(disconnect_at_, now_);  // at once: nothing after this packet
+    }
   } else {
     ++stats_.replies_sent;
     if (m == mid::error) ++stats_.errors_sent;
@@ -527,6 +532,7 @@ void SimDevice::start_measurement(std::vector<std::uint8_t>& out, bool announce)
   }
   state_ = DeviceState::measurement;
   wake_deadline_ = kNever;
+  host_period_ = false;  // set again by GoToMeasurement
   ++stats_.measurement_periods;
   first_sample_ = true;
   attitude_valid_ = false;
@@ -763,6 +769,8 @@ void SimDevice::process(const xbus::Message& m, std::vector<std::uint8_t>& out) 
         }
         reply(mid::go_to_measurement_ack, {}, out);
         start_measurement(out, false);
+        host_period_ = true;
+        host_period_packets_ = 0;
       } else {
         reply(mid::go_to_measurement_ack, {}, out);
       }

@@ -104,6 +104,11 @@ tl::expected<SimServerReport, std::string> SimServer::run() {
   std::vector<std::uint8_t> buf(16 * 1024);
   std::vector<std::uint8_t> chunk;
   std::optional<Clock::time_point> drain_deadline;
+  Clock::time_point drain_progress{};  // the host's last progress while draining
+  std::size_t drain_unread = 0;
+  Clock::time_point unplug_deadline{};  // holding the clock before an unplug (when armed)
+  bool unplug_armed = false;
+  std::size_t unplug_unread = 0;
   auto last_write = wall_start;
 
   auto finish = [&](StopReason r) {
@@ -170,14 +175,49 @@ tl::expected<SimServerReport, std::string> SimServer::run() {
     last_wall = wall_now;
     const bool streaming =
         std::any_of(ls.begin(), ls.end(), [](const LinkState& l) { return !l.dead && l.link.endpoint->streaming(); });
+    // A device whose host is talking to it but which does not stream (yet): its host is
+    // in a handshake (or stopped it). Running ahead then would let walk time pass for it
+    // as fast as the other links are read, and how much walk a slow handshake costs would
+    // depend on the machine's load; at real time it costs what it would cost a walker.
+    const auto prev_walk = static_cast<std::int64_t>(walk);
+    const bool handshaking = std::any_of(ls.begin(), ls.end(), [prev_walk](const LinkState& l) {
+      const SimEndpoint& e = *l.link.endpoint;
+      return !l.dead && !l.host_absent && l.stats.bytes_in > 0 && !e.streaming() && !e.disconnected() &&
+             !e.finished(prev_walk);
+    });
     bool room = true;
     for (const auto& l : ls)
       if (!l.dead && l.buffered() >= opt_.max_buffered_bytes) room = false;
+    bool holding = false;  // as fast as read: waiting for the host before an unplug
     if (started) {
-      if (!fast || !streaming) {
+      if (!fast || !streaming || handshaking) {
         walk += wall_dt_ns * speed;
       } else if (room) {
-        walk += static_cast<double>(opt_.fast_step_ns);
+        double next = walk + static_cast<double>(opt_.fast_step_ns);
+        // An unplug loses what the host has not read yet. At real-time pace that is the
+        // little a real cable takes with it; here it would be whatever the host lags
+        // behind the clock, i.e. depend on how busy the machine is. So the clock stops
+        // short of a due disconnect until the host has read everything sent before it
+        // (or stopped making progress for drain_timeout_ms).
+        for (const auto& l : ls) {
+          if (l.dead) continue;
+          const std::int64_t d = l.link.endpoint->disconnect_at_ns();
+          if (d == kNever || static_cast<double>(d) > next) continue;
+          const std::size_t unread = l.buffered() + (l.link.unread ? l.link.unread() : 0);
+          const auto now = Clock::now();
+          if (unread != unplug_unread || !unplug_armed) {
+            unplug_unread = unread;
+            unplug_armed = true;
+            unplug_deadline = now + std::chrono::milliseconds(opt_.drain_timeout_ms);
+          }
+          const bool drained = unread == 0 && now - last_write >= std::chrono::milliseconds(10);
+          if (!drained && now < unplug_deadline) {
+            next = std::min(next, std::max(walk, static_cast<double>(d - 1)));
+            holding = true;
+          }
+        }
+        if (!holding) unplug_armed = false;
+        walk = next;
       }
     }
     const auto walk_i = static_cast<std::int64_t>(walk);
@@ -256,14 +296,22 @@ tl::expected<SimServerReport, std::string> SimServer::run() {
         return l.dead || (l.link.endpoint->finished(walk_i) && l.buffered() == 0);
       });
       if (all_done) {
-        if (!drain_deadline) drain_deadline = Clock::now() + std::chrono::milliseconds(opt_.drain_timeout_ms);
+        // The drain timeout counts from the host's last progress (bytes written, or
+        // fewer bytes unread), not from the walk's end: a host that is slow because the
+        // machine is busy still gets every byte; only one that stopped reading is left.
+        std::size_t unread = 0;
+        for (const auto& l : ls)
+          if (!l.dead && l.link.unread) unread += l.link.unread();
+        const auto now = Clock::now();
+        if (!drain_deadline || unread < drain_unread || last_write > drain_progress) {
+          drain_progress = now;
+          drain_deadline = now + std::chrono::milliseconds(opt_.drain_timeout_ms);
+        }
+        drain_unread = unread;
         // A tty moves written bytes to the reader's queue asynchronously: give it
         // 10 ms after the last write before trusting an empty queue.
-        const bool read_by_host = Clock::now() - last_write >= std::chrono::milliseconds(10) &&
-                                  std::all_of(ls.begin(), ls.end(), [](const LinkState& l) {
-                                    return l.dead || !l.link.unread || l.link.unread() == 0;
-                                  });
-        if (read_by_host || Clock::now() >= *drain_deadline) return finish(StopReason::walk_finished);
+        const bool read_by_host = now - last_write >= std::chrono::milliseconds(10) && unread == 0;
+        if (read_by_host || now >= *drain_deadline) return finish(StopReason::walk_finished);
       }
     }
 
@@ -280,12 +328,13 @@ tl::expected<SimServerReport, std::string> SimServer::run() {
       fds.push_back({l.link.fd, static_cast<short>(POLLIN | (l.buffered() > 0 ? POLLOUT : 0)), 0});
     }
     if (started) {
-      bool fast_running = fast && streaming;
+      bool fast_running = fast && streaming && !handshaking;
       if (fast_running) {
         room = true;
         for (const auto& l : ls)
           if (!l.dead && l.buffered() >= opt_.max_buffered_bytes) room = false;
-        if (room) wait_ns = 0;
+        // Holding before an unplug: the host's reads cannot be polled for, look again soon.
+        if (room) wait_ns = holding ? 1'000'000 : 0;
       } else {
         std::int64_t next = kNever;
         for (const auto& l : ls)

@@ -83,6 +83,7 @@ class SimBus : public SimEndpoint {
   [[nodiscard]] bool streaming() const override;
   [[nodiscard]] bool finished(std::int64_t now_ns) const override;
   [[nodiscard]] bool disconnected() const override { return state_ == DeviceState::off; }
+  [[nodiscard]] std::int64_t disconnect_at_ns() const override { return disconnect_at_; }
   [[nodiscard]] std::uint32_t line_baud() const override { return line_baud_; }
 
   [[nodiscard]] DeviceState state() const noexcept { return state_; }  // the master's

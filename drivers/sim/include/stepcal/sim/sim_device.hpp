@@ -71,7 +71,8 @@
 //     given probability (the host's parser sees checksum errors);
 //   - stall: nothing is sent between two times (packets due then are lost, counter
 //     gap; replies due then are lost too); input is still processed;
-//   - disconnect: from a time on (or on request), nothing is sent, input ignored;
+//   - disconnect: from a time on, or after N packets of a measurement period the host
+//     started (or on request), nothing is sent, input ignored;
 //   - ignore_go_to_config: the first N GoToConfig received while measuring are
 //     ignored (no ack, streaming goes on), as a device found streaming may do.
 //
@@ -118,6 +119,8 @@ class SimEndpoint {
   [[nodiscard]] virtual bool finished(std::int64_t now_ns) const = 0;
   // True once the device has been disconnected (fault knob).
   [[nodiscard]] virtual bool disconnected() const = 0;
+  // When the disconnect fault is due (walk time), kNever if none is scheduled.
+  [[nodiscard]] virtual std::int64_t disconnect_at_ns() const { return kNever; }
   // The baud the link runs at (what a host must open the port with).
   [[nodiscard]] virtual std::uint32_t line_baud() const = 0;
 };
@@ -146,6 +149,10 @@ struct SimFaults {
   std::int64_t stall_from_ns = kNever;  // nothing sent in [stall_from_ns, stall_until_ns)
   std::int64_t stall_until_ns = kNever;
   std::int64_t disconnect_at_ns = kNever;  // silent and deaf from then on
+  // 0 = off; N: disconnected right after the N-th packet of a measurement period the host
+  // started (GoToMeasurement): an unplug after the host has measured, whenever the host
+  // got there (a test on a busy machine cannot know when that is in walk time).
+  std::uint64_t disconnect_after_packets = 0;
   std::uint32_t ignore_go_to_config = 0;   // GoToConfig ignored this many times while measuring
   std::uint64_t seed = 1;
 };
@@ -192,6 +199,11 @@ struct SimDeviceStats {
   std::uint64_t errors_sent = 0;         // Error (0x42) replies
   std::uint64_t replies_sent = 0;        // every non-MTData2 message, WakeUp included
   std::uint64_t packets_sent = 0;        // MTData2 packets on the wire
+  // ... of them in measurement periods the host started (GoToMeasurement): what a host
+  // that ignores the data of a device found streaming can receive. Packets sent before
+  // the host's GoToConfig took effect are the rest; how many depends on how soon the
+  // host got to talk, i.e. on how busy the machine is.
+  std::uint64_t host_packets_sent = 0;
   std::uint64_t packets_dropped = 0;     // by the drop fault
   std::uint64_t packets_lost_stalled = 0;
   std::uint64_t go_to_config_ignored = 0;
@@ -215,6 +227,7 @@ class SimDevice : public SimEndpoint {
   [[nodiscard]] bool streaming() const override;
   [[nodiscard]] bool finished(std::int64_t now_ns) const override;
   [[nodiscard]] bool disconnected() const override { return state_ == DeviceState::off; }
+  [[nodiscard]] std::int64_t disconnect_at_ns() const override { return disconnect_at_; }
   [[nodiscard]] std::uint32_t line_baud() const override { return line_baud_; }
 
   [[nodiscard]] DeviceState state() const noexcept { return state_; }
@@ -314,6 +327,8 @@ class SimDevice : public SimEndpoint {
   std::int64_t wake_deadline_ = kNever;
   std::int64_t reboot_until_ = kNever;
   std::int64_t disconnect_at_ = kNever;
+  bool host_period_ = false;            // the measurement period was started by GoToMeasurement
+  std::uint64_t host_period_packets_ = 0;
   std::int64_t stall_from_ = kNever, stall_until_ = kNever;
 
   // Configuration and link.

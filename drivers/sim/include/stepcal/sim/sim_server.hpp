@@ -20,13 +20,17 @@
 //     max_buffered_bytes waiting in the server (the kernel's buffer of the pty or
 //     pipe comes on top); it stops when a reader falls behind, so nothing is lost
 //     and the walk runs as fast as the slowest reader drains it. While no device
-//     streams (handshake, Config state, the 500 ms wake window), the clock runs at
-//     real time (× speed), so the host's timeouts and the device's timers keep
-//     their meaning.
+//     streams (handshake, Config state, the 500 ms wake window), or one that a host
+//     has talked to does not (its handshake; a port the host closed does not count),
+//     the clock runs at real time (× speed), so the host's timeouts and the device's
+//     timers keep their meaning and a slow handshake costs no more walk than it would
+//     at real time. Before a disconnect fault is due, the clock waits until the host
+//     has read what was sent (so an unplug loses nothing that depends on the load).
 // The walk clock is shared by all links; both devices of a walk stay in step.
 //
 // Stopping: when every endpoint has finished (the walk is over) and its bytes are
-// written and read by the host (or drain_timeout_ms passed) — unless
+// written and read by the host (or the host made no progress reading them for
+// drain_timeout_ms: a slow host on a busy machine still gets everything) — unless
 // stop_at_walk_end is false; when request_stop() is called (async-signal-safe: it
 // sets an atomic flag and writes one byte to a self-pipe) or *stop_flag becomes
 // true (checked at least every 50 ms); or when every link is closed (the other end
@@ -84,7 +88,7 @@ struct SimServerOptions {
   std::size_t max_buffered_bytes = 16 * 1024;  // per link, waiting in the server
   std::int64_t fast_step_ns = 10'000'000;      // as_fast_as_read: walk time per step
   bool stop_at_walk_end = true;
-  int drain_timeout_ms = 2000;                 // at the end: wait for the host to read
+  int drain_timeout_ms = 2000;                 // at the end: wait this long for the host's next read
   bool emulate_baud_mismatch = false;
   const std::atomic<bool>* stop_flag = nullptr;  // optional external stop flag
 };
