@@ -5,6 +5,7 @@
 // the same symlink path.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <filesystem>
 
@@ -158,9 +159,11 @@ TEST_CASE("hil: unplugged mid-stream → disconnected within 1 s, then reconnect
   c.source = &src;
   c.baud = 921600;
   c.power_up = sim::PowerUp::measurement;
-  c.faults.disconnect_at_ns = 2 * kSecond;  // walk time, real-time pace
+  // After 100 packets of the measurement the session started, however long its handshake
+  // took on a busy machine.
+  c.faults.disconnect_after_packets = 100;
   sim::SimDevice dev1(c);
-  c.faults.disconnect_at_ns = sim::kNever;
+  c.faults.disconnect_after_packets = 0;
   sim::SimDevice dev2(c);
   transport::PtyPair pty1 = open_pty({link});
   transport::PtyPair pty2;
@@ -191,6 +194,8 @@ TEST_CASE("hil: unplugged mid-stream → disconnected within 1 s, then reconnect
   MESSAGE("disconnect seen " << after_s * 1000 << " ms after the hang-up");
   CHECK(after_s >= 0.0);
   CHECK(after_s < 1.0);
+  // Noticed through the port (the read failed), not by a timeout: no stall came first.
+  CHECK_FALSE(log.has(SessionEventKind::stalled));
   CHECK(d->error.is(DeviceErrc::disconnected));
   CHECK(d->error.message.find(link) != std::string::npos);
   CHECK(d->error.message.find("waiting for it to come back") != std::string::npos);
@@ -222,6 +227,11 @@ TEST_CASE("hil: unplugged mid-stream → disconnected within 1 s, then reconnect
 }
 
 TEST_CASE("hil: unplugged and never back → failed with reconnect_timeout") {
+  namespace fs = std::filesystem;
+  // By a private name that goes away with the port: the freed /dev/pts/N may be handed to
+  // another test's pty while this session keeps trying to reopen its path.
+  std::string tmpl = (fs::temp_directory_path() / "stepcal-hil-XXXXXX").string();
+  REQUIRE(::mkdtemp(tmpl.data()) != nullptr);
   WaveSource src(3600 * kSecond);
   sim::SimDeviceConfig c;
   c.source = &src;
@@ -229,8 +239,8 @@ TEST_CASE("hil: unplugged and never back → failed with reconnect_timeout") {
   c.power_up = sim::PowerUp::measurement;
   c.faults.disconnect_at_ns = 1 * kSecond;
   sim::SimDevice dev(c);
-  transport::PtyPair pty = open_pty();
-  const std::string path = pty.slave_path();
+  transport::PtyPair pty = open_pty({tmpl + "/dev"});
+  const std::string path = pty.path();
   boost::asio::io_context io;
   SessionLog log;
   device::SessionOptions o = quick_options();
@@ -247,4 +257,68 @@ TEST_CASE("hil: unplugged and never back → failed with reconnect_timeout") {
   CHECK(f->error.is(DeviceErrc::reconnect_timeout));
   CHECK(f->error.message.find(path) != std::string::npos);
   MESSAGE(f->error.message);
+  fs::remove_all(tmpl);
+}
+
+TEST_CASE("hil: after an unplug, another device at the same path is not taken for the one that went away") {
+  namespace fs = std::filesystem;
+  std::string tmpl = (fs::temp_directory_path() / "stepcal-hil-XXXXXX").string();
+  REQUIRE(::mkdtemp(tmpl.data()) != nullptr);
+  const std::string link = tmpl + "/foot";
+  WaveSource src(3600 * kSecond);
+  sim::SimDeviceConfig c;
+  c.source = &src;
+  c.baud = 921600;
+  c.power_up = sim::PowerUp::measurement;
+  c.device_id = 0x00B42A01;
+  c.faults.disconnect_at_ns = 1 * kSecond;
+  sim::SimDevice dev1(c);
+  c.faults.disconnect_at_ns = sim::kNever;
+  sim::SimDevice back(c);  // the same device, replugged
+  c.device_id = 0x00B42A77;
+  sim::SimDevice other(c);  // another one that got the port name meanwhile
+  transport::PtyPair pty1 = open_pty({link});
+
+  boost::asio::io_context io;
+  SessionLog log;
+  device::SessionOptions o = quick_options();
+  o.baud = 921600;
+  o.reconnect = true;
+  o.reconnect_period = 100ms;
+  o.reconnect_timeout = 60000ms;  // the test ends it (stop); only a hang would reach it
+  device::Session s(io.get_executor(), serial_opener(link, 921600), link, o, log.handlers());
+  auto server1 = std::make_unique<ServerThread>(std::vector<sim::SimLink>{pty_link(pty1, dev1, "foot")},
+                                                sim::SimServerOptions{});
+  s.start();
+  REQUIRE(device::run_until(io, 20000ms, [&] { return log.has(SessionEventKind::disconnected) || log.done(); }));
+  REQUIRE(log.count(SessionEventKind::connected) == 1);
+  REQUIRE(log.has(SessionEventKind::disconnected));
+  server1->join();
+  const std::size_t before = log.packets.size();
+
+  // Another device at the path: the session talks to it, sees its id and lets go.
+  transport::PtyPair pty2 = open_pty({link});
+  auto server2 = std::make_unique<ServerThread>(std::vector<sim::SimLink>{pty_link(pty2, other, "other")},
+                                                sim::SimServerOptions{});
+  REQUIRE(device::run_until(io, 20000ms, [&] { return s.last_error().is(DeviceErrc::other_device) || log.done(); }));
+  CHECK(s.last_error().message.find("00B42A77") != std::string::npos);
+  CHECK(s.last_error().message.find("00B42A01") != std::string::npos);
+  CHECK(log.count(SessionEventKind::connected) == 1);
+  CHECK(log.packets.size() == before);  // nothing of the other device's stream
+  CHECK(s.state() != device::SessionState::measuring);
+  server2->stop();
+  pty2.hang_up();
+
+  // The right device comes back: connected again, its packets carry its id.
+  transport::PtyPair pty3 = open_pty({link});
+  ServerThread server3({pty_link(pty3, back, "foot")}, {});
+  REQUIRE(device::run_until(io, 20000ms, [&] { return log.count(SessionEventKind::connected) == 2 || log.done(); }));
+  REQUIRE(device::run_until(io, 20000ms, [&] { return log.packets.size() >= before + 20 || log.done(); }));
+  CHECK(std::all_of(log.packets.begin(), log.packets.end(),
+                    [](const device::DevicePacket& p) { return p.device_id == 0x00B42A01U; }));
+  CHECK(s.stats().reconnects == 1);
+  s.stop();
+  REQUIRE(device::run_until(io, 20000ms, [&] { return log.done(); }));
+  server3.stop();
+  fs::remove_all(tmpl);
 }

@@ -42,9 +42,11 @@ TEST_CASE("live: a device unplugged and replugged mid-walk keeps recording into 
   c.faults.ignore_go_to_config = 0;
   c.source = &pocket_src;
   c.device_id = 0x00B42A02;
-  c.faults.disconnect_at_ns = 2 * kSecond;  // walk time, real-time pace
+  // Unplugged after 200 packets of the measurement the runner started: whenever the
+  // handshake ends on a busy machine, the walk has data of both roles before the unplug.
+  c.faults.disconnect_after_packets = 200;
   sim::SimDevice pocket1(c);
-  c.faults.disconnect_at_ns = sim::kNever;
+  c.faults.disconnect_after_packets = 0;
   sim::SimDevice pocket2(c);
   transport::PtyPair foot_pty = test::open_pty({foot_path});
   transport::PtyPair pocket_pty1 = test::open_pty({pocket_path});
@@ -70,7 +72,7 @@ TEST_CASE("live: a device unplugged and replugged mid-walk keeps recording into 
   std::vector<int> connects(2, 0), disconnects(2, 0);
   std::vector<std::int64_t> packets(2, 0);
   std::int64_t pocket_packets_at_replug = 0;
-  std::optional<Clock::time_point> unplugged_at, second_connect_at;
+  std::optional<Clock::time_point> unplugged_at;
   std::unique_ptr<app::LiveRunner> runner;
   bool storage_ok = true;
 
@@ -81,7 +83,6 @@ TEST_CASE("live: a device unplugged and replugged mid-walk keeps recording into 
   h.on_event = [&](std::size_t r, const device::SessionEvent& e) {
     if (e.kind == SessionEventKind::connected) {
       ++connects[r];
-      if (r == 1 && connects[r] == 2) second_connect_at = Clock::now();
       if (!writer.started() && connects[0] > 0 && connects[1] > 0) {
         storage::NewWalk w;
         w.user_id = user->id;
@@ -105,7 +106,9 @@ TEST_CASE("live: a device unplugged and replugged mid-walk keeps recording into 
       pocket_server2 = std::make_unique<test::ServerThread>(
           std::vector<sim::SimLink>{test::pty_link(pocket_pty2, pocket2, "pocket")}, sim::SimServerOptions{});
     }
-    if (second_connect_at && Clock::now() - *second_connect_at > 1s) runner->stop();
+    // Stopped once the replugged device has delivered a second of data (an event, not a
+    // wall-clock wait: a starved test process may take longer to read it).
+    if (connects[1] == 2 && packets[1] > pocket_packets_at_replug + 100) runner->stop();
   };
   runner = std::make_unique<app::LiveRunner>(ro, h);
   const app::LiveResult result = runner->run();
