@@ -360,10 +360,12 @@ TEST_CASE("recording: pass-through both ways, tee with times, flushed within the
   // The device sends 12 chunks 25 ms apart, then hangs up.
   std::vector<Bytes> sent;
   for (std::size_t i = 0; i < 12; ++i) sent.push_back(pattern(20 + 37 * i, static_cast<std::uint32_t>(100 + i)));
+  std::vector<std::int64_t> sent_ns(sent.size());  // just before each write (the log's clock)
   std::thread device([&] {
     const auto t0 = Clock::now();
     for (std::size_t i = 0; i < sent.size(); ++i) {
       std::this_thread::sleep_until(t0 + std::chrono::milliseconds(25 * i));
+      sent_ns[i] = transport::monotonic_now_ns();
       (void)device_end.write(sent[i], 2000ms);
     }
   });
@@ -426,14 +428,29 @@ TEST_CASE("recording: pass-through both ways, tee with times, flushed within the
   CHECK(notes[0].find("set_baud 921600 failed") == 0);
   CHECK(notes[1] == "discard_input");
   CHECK(notes[2].find("read error") == 0);
-  // Arrival times follow the device's 25 ms pacing: the span is at least 11 × 25 ms.
+  // Arrival times follow the device's 25 ms pacing: no record is stamped before the
+  // device sent its last byte, nor after the reader got it. (Against the device's own
+  // send times, not the nominal 25 ms: a reader the scheduler delays stamps later.)
+  std::vector<std::int64_t> got_ns;
+  for (const auto& at : d.at) {
+    got_ns.push_back(std::chrono::duration_cast<std::chrono::nanoseconds>(at.time_since_epoch()).count());
+  }
+  std::size_t bytes = 0, reads = 0;
   std::int64_t first = -1, last = -1;
-  for (const auto& r : c->records)
-    if (r.kind == RawRecordKind::rx) {
-      if (first < 0) first = *r.t_ns;
-      last = *r.t_ns;
+  for (const auto& r : c->records) {
+    if (r.kind != RawRecordKind::rx) continue;
+    bytes += r.bytes.size();
+    std::size_t chunk = 0;  // the chunk holding the record's last byte
+    for (std::size_t end = sent[0].size(); end < bytes && chunk + 1 < sent.size(); end += sent[++chunk].size()) {
     }
-  CHECK(last - first >= 11 * 25 * kMs - 5 * kMs);
+    CHECK(*r.t_ns >= sent_ns[chunk]);
+    if (reads < got_ns.size()) CHECK(*r.t_ns <= got_ns[reads]);
+    ++reads;
+    if (first < 0) first = *r.t_ns;
+    last = *r.t_ns;
+  }
+  CHECK(reads == got_ns.size());  // one record per read
+  CHECK(last - first >= sent_ns.back() - got_ns.front());
 }
 
 TEST_CASE("recording a serial port: set_baud and discard_input reach the port and the log") {
