@@ -33,21 +33,29 @@ TEST_CASE("hil: a device found streaming ignores GoToConfig for a while") {
     o.baud = 921600;
     ServerThread server({pty_link(pty, dev, "dev")}, {});
     device::Session s(io.get_executor(), serial_opener(pty.path(), 921600), pty.path(), o, log.handlers());
-    const auto t0 = Clock::now();
     s.start();
-    REQUIRE(device::run_until(io, 6000ms, [&] { return log.has(SessionEventKind::connected) || log.done(); }));
-    const double secs = std::chrono::duration<double>(Clock::now() - t0).count();
+    REQUIRE(device::run_until(io, 20000ms, [&] { return log.has(SessionEventKind::connected) || log.done(); }));
     REQUIRE(log.has(SessionEventKind::connected));
-    CHECK(s.stats().resets_sent == 0);
+    CHECK(s.stats().resets_sent == 0);  // acknowledged within the 3 s before a Reset
     CHECK(s.stats().go_to_config_sent >= 16);
-    CHECK(secs >= 1.4);  // 15 ignored tries, 100 ms apart
-    CHECK(secs < 4.0);
     REQUIRE(device::run_until(io, 2000ms, [&] { return log.packets.size() >= 20; }));
     s.stop();
     REQUIRE(device::run_until(io, 3000ms, [&] { return log.done(); }));
     server.stop();
     CHECK(dev.stats().go_to_config_ignored == 15);
     CHECK(dev.state() == sim::DeviceState::config);
+    // 15 ignored tries, 100 ms apart, on the device's clock (real-time pace): the 16th
+    // (acknowledged) came at least 15 periods after the first, less a little delivery
+    // jitter, and the period is about 100 ms, not a multiple of it. Measured where the
+    // device receives them, not around the whole handshake on the test's scheduler.
+    const auto& at = dev.stats().go_to_config_ns;
+    REQUIRE(at.size() >= 16);  // and the one of the stop
+    const double span_s = static_cast<double>(at[15] - at[0]) * 1e-9;
+    const double period_s = span_s / 15.0;
+    MESSAGE("16 GoToConfig over " << span_s << " s: every " << period_s * 1e3 << " ms");
+    CHECK(span_s >= 1.4);
+    CHECK(period_s >= 0.095);
+    CHECK(period_s < 0.2);
   }
   SUBCASE("longer than the GoToConfig deadline: the Reset brings it back") {
     WaveSource src(3600 * kSecond);

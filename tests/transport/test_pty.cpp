@@ -283,7 +283,9 @@ TEST_CASE("pty + sim server: GoToConfig/ack with a device found streaming, laten
       acked = host.wait_for(xbus::mid::go_to_config_ack, 100ms);
     }
     CHECK(acked);
-    CHECK(tries == 3);  // ignored twice
+    // Ignored twice: counted by the device below. Here at least three tries; a fourth is
+    // sent when the third's ack takes over 100 ms to arrive on a busy machine.
+    CHECK(tries >= 3);
     // Reply latency over the pty: write → reply parsed (2 ms of it are modelled).
     std::vector<double> lat_ms;
     for (int i = 0; i < 20; ++i) {
@@ -329,6 +331,7 @@ TEST_CASE("pty + sim server: GoToConfig/ack with a device found streaming, laten
   CHECK(report->reason == sim::StopReason::stopped);
   CHECK(report->links[0].garbled_in > 0);
   CHECK(report->links[0].bytes_out > 0);
+  CHECK(dev.stats().go_to_config_ignored == 2);
 }
 
 TEST_CASE("pty without a held slave: the host closes, the device keeps running, the host reopens") {

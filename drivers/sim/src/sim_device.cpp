@@ -749,6 +749,7 @@ void SimDevice::process(const xbus::Message& m, std::vector<std::uint8_t>& out) 
 
     case mid::go_to_config:
       if (!pl.empty()) break;
+      stats_.go_to_config_ns.push_back(now_);
       if (measuring && ignore_gtc_left_ > 0) {
         --ignore_gtc_left_;
         ++stats_.go_to_config_ignored;

@@ -110,6 +110,20 @@ tl::expected<SimServerReport, std::string> SimServer::run() {
   bool unplug_armed = false;
   std::size_t unplug_unread = 0;
   auto last_write = wall_start;
+  // Has the host read everything? A tty moves written bytes to the reader's queue (what
+  // unread() sees) asynchronously, in pieces as the reader makes room, so one empty look
+  // proves nothing on a busy machine: the queue must have looked empty, at every look,
+  // for kQuiet, with nothing written meanwhile.
+  constexpr auto kQuiet = std::chrono::milliseconds(20);
+  std::optional<Clock::time_point> unread_zero_since;
+  auto read_by_host = [&](std::size_t unread, Clock::time_point now) {
+    if (unread != 0 || last_write > unread_zero_since.value_or(now)) {
+      unread_zero_since.reset();
+      if (unread != 0) return false;
+    }
+    if (!unread_zero_since) unread_zero_since = now;
+    return now - *unread_zero_since >= kQuiet && now - last_write >= kQuiet;
+  };
 
   auto finish = [&](StopReason r) {
     report.reason = r;
@@ -210,8 +224,7 @@ tl::expected<SimServerReport, std::string> SimServer::run() {
             unplug_armed = true;
             unplug_deadline = now + std::chrono::milliseconds(opt_.drain_timeout_ms);
           }
-          const bool drained = unread == 0 && now - last_write >= std::chrono::milliseconds(10);
-          if (!drained && now < unplug_deadline) {
+          if (!read_by_host(unread, now) && now < unplug_deadline) {
             next = std::min(next, std::max(walk, static_cast<double>(d - 1)));
             holding = true;
           }
@@ -303,15 +316,12 @@ tl::expected<SimServerReport, std::string> SimServer::run() {
         for (const auto& l : ls)
           if (!l.dead && l.link.unread) unread += l.link.unread();
         const auto now = Clock::now();
-        if (!drain_deadline || unread < drain_unread || last_write > drain_progress) {
+        if (!drain_deadline || unread != drain_unread || last_write > drain_progress) {
           drain_progress = now;
           drain_deadline = now + std::chrono::milliseconds(opt_.drain_timeout_ms);
         }
         drain_unread = unread;
-        // A tty moves written bytes to the reader's queue asynchronously: give it
-        // 10 ms after the last write before trusting an empty queue.
-        const bool read_by_host = now - last_write >= std::chrono::milliseconds(10) && unread == 0;
-        if (read_by_host || now >= *drain_deadline) return finish(StopReason::walk_finished);
+        if (read_by_host(unread, now) || now >= *drain_deadline) return finish(StopReason::walk_finished);
       }
     }
 

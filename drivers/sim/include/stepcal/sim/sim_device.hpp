@@ -207,6 +207,9 @@ struct SimDeviceStats {
   std::uint64_t packets_dropped = 0;     // by the drop fault
   std::uint64_t packets_lost_stalled = 0;
   std::uint64_t go_to_config_ignored = 0;
+  // The device time of every GoToConfig received (ignored or not), e.g. to measure a
+  // host's retry period on the device's clock.
+  std::vector<std::int64_t> go_to_config_ns;
   std::uint64_t bytes_sent = 0;          // on the wire (after corruption, not counting stalled)
   std::uint64_t bytes_corrupted = 0;
   std::uint64_t bytes_suppressed = 0;    // not sent because of a stall or a disconnect
