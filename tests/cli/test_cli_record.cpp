@@ -276,11 +276,15 @@ TEST_CASE("record: a device unplugged for good mid-walk; the other one records t
   REQUIRE_MESSAGE(r.exit_code == 0, r.err);
   REQUIRE(sim.wait_exit() == 0);
   const std::string sim_text = test::read_text(sim_err);
+  INFO(sim_text);  // on a failure: what the simulator sent, dropped, and when it unplugged
+  INFO(r.err);
+  CHECK(sim_text.find("pocket: unplugged at walk time 30.0 s") != std::string::npos);
   const json j = json::parse(r.out);
   CHECK(j["status"] == "complete");
   CHECK(j["foot"]["samples"].get<std::int64_t>() == packets_sent(sim_text, "foot"));
-  // Packets still in the pty's buffer when it hung up are gone with the "cable", as on a real
-  // unplug: at most what the buffer holds, well under a second of data.
+  // Packets still in the pty's buffer when it hung up would be gone with the "cable", as on
+  // a real unplug; as fast as read the simulator waits for the recorder to read what was
+  // sent before it unplugs, so at most the packet of the last step is lost, whatever the load.
   const std::int64_t pocket_sent = packets_sent(sim_text, "pocket");
   CHECK(j["pocket"]["samples"].get<std::int64_t>() <= pocket_sent);
   CHECK(j["pocket"]["samples"].get<std::int64_t>() >= pocket_sent - 100);

@@ -65,6 +65,11 @@ TEST_CASE("hil: a device found streaming ignores GoToConfig for a while") {
     c.power_up = sim::PowerUp::measurement;
     // About 8 tries fit in the 800 ms before the Reset; the rest are ignored at stop.
     c.faults.ignore_go_to_config = 12;
+    // After its reboot the device waits this long for the WakeUpAck, else it measures on
+    // its own (counter not restarted by the handshake). 500 ms is a real device's window,
+    // but whether a loaded machine's scheduler answers within it is not what this test
+    // is about: the Reset fallback is.
+    c.wake_window_ns = 5 * kSecond;
     sim::SimDevice dev(c);
     transport::PtyPair pty = open_pty();
     boost::asio::io_context io;

@@ -212,7 +212,7 @@ tl::expected<SimServerReport, std::string> SimServer::run() {
         // little a real cable takes with it; here it would be whatever the host lags
         // behind the clock, i.e. depend on how busy the machine is. So the clock stops
         // short of a due disconnect until the host has read everything sent before it
-        // (or stopped making progress for drain_timeout_ms).
+        // (or stopped making progress for fast_drain_timeout_ms).
         for (const auto& l : ls) {
           if (l.dead) continue;
           const std::int64_t d = l.link.endpoint->disconnect_at_ns();
@@ -222,7 +222,7 @@ tl::expected<SimServerReport, std::string> SimServer::run() {
           if (unread != unplug_unread || !unplug_armed) {
             unplug_unread = unread;
             unplug_armed = true;
-            unplug_deadline = now + std::chrono::milliseconds(opt_.drain_timeout_ms);
+            unplug_deadline = now + std::chrono::milliseconds(opt_.fast_drain_timeout_ms);
           }
           if (!read_by_host(unread, now) && now < unplug_deadline) {
             next = std::min(next, std::max(walk, static_cast<double>(d - 1)));
@@ -318,7 +318,7 @@ tl::expected<SimServerReport, std::string> SimServer::run() {
         const auto now = Clock::now();
         if (!drain_deadline || unread != drain_unread || last_write > drain_progress) {
           drain_progress = now;
-          drain_deadline = now + std::chrono::milliseconds(opt_.drain_timeout_ms);
+          drain_deadline = now + std::chrono::milliseconds(fast ? opt_.fast_drain_timeout_ms : opt_.drain_timeout_ms);
         }
         drain_unread = unread;
         if (read_by_host(unread, now) || now >= *drain_deadline) return finish(StopReason::walk_finished);

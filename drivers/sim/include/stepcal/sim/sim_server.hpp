@@ -25,12 +25,14 @@
 //     the clock runs at real time (× speed), so the host's timeouts and the device's
 //     timers keep their meaning and a slow handshake costs no more walk than it would
 //     at real time. Before a disconnect fault is due, the clock waits until the host
-//     has read what was sent (so an unplug loses nothing that depends on the load).
+//     has read what was sent (so an unplug loses nothing that depends on the load;
+//     no progress for fast_drain_timeout_ms: unplugged anyway).
 // The walk clock is shared by all links; both devices of a walk stay in step.
 //
 // Stopping: when every endpoint has finished (the walk is over) and its bytes are
 // written and read by the host (or the host made no progress reading them for
-// drain_timeout_ms: a slow host on a busy machine still gets everything) — unless
+// drain_timeout_ms, fast_drain_timeout_ms as fast as read: a slow host on a busy
+// machine still gets everything) — unless
 // stop_at_walk_end is false; when request_stop() is called (async-signal-safe: it
 // sets an atomic flag and writes one byte to a self-pipe) or *stop_flag becomes
 // true (checked at least every 50 ms); or when every link is closed (the other end
@@ -89,6 +91,10 @@ struct SimServerOptions {
   std::int64_t fast_step_ns = 10'000'000;      // as_fast_as_read: walk time per step
   bool stop_at_walk_end = true;
   int drain_timeout_ms = 2000;                 // at the end: wait this long for the host's next read
+  // as_fast_as_read: the same, before an unplug and at the end. Long: in this mode the walk
+  // waits for its reader anyway, and a host held up by a busy machine (a commit waiting
+  // for the disk while a build runs) must not lose data to a short timeout.
+  int fast_drain_timeout_ms = 30000;
   bool emulate_baud_mismatch = false;
   const std::atomic<bool>* stop_flag = nullptr;  // optional external stop flag
 };
