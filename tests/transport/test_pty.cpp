@@ -416,6 +416,9 @@ TEST_CASE("pty + sim server: a bus behind one port, as fast as read") {
   sim::SimBus bus({}, {fc, pc});
   sim::SimServerOptions opt;
   opt.pace = sim::Pace::as_fast_as_read;
+  // This host stops reading before the walk's end and keeps the port open: the server
+  // waits for it that long after its last read before it ends the walk anyway.
+  opt.fast_drain_timeout_ms = 2000;
   sim::SimServer server({link_for(pty, bus, "bus")}, opt);
   tl::expected<sim::SimServerReport, std::string> report;
   SerialHost host(pty.slave_path(), 921600);  // opened before the device powers up
