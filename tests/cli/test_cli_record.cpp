@@ -64,10 +64,13 @@ struct Lab {
   }
 };
 
-// "foot: 21686 MTData2 packets sent" from the simulator's stderr.
+// What the recorder must store of `role`: "foot: 21690 MTData2 packets sent, 21686 of them in
+// measurement the host started" from the simulator's stderr gives 21686. The rest were sent
+// by the device found streaming before the recorder's GoToConfig reached it (none or a few,
+// as the machine's load has it) and are rightly not stored.
 std::int64_t packets_sent(const std::string& sim_err, const std::string& role) {
   std::smatch m;
-  const std::regex re(role + ": ([0-9]+) MTData2 packets sent");
+  const std::regex re(role + ": [0-9]+ MTData2 packets sent, ([0-9]+) of them in measurement the host started");
   REQUIRE_MESSAGE(std::regex_search(sim_err, m, re), sim_err);
   return std::stoll(m[1]);
 }
@@ -273,11 +276,15 @@ TEST_CASE("record: a device unplugged for good mid-walk; the other one records t
   REQUIRE_MESSAGE(r.exit_code == 0, r.err);
   REQUIRE(sim.wait_exit() == 0);
   const std::string sim_text = test::read_text(sim_err);
+  INFO(sim_text);  // on a failure: what the simulator sent, dropped, and when it unplugged
+  INFO(r.err);
+  CHECK(sim_text.find("pocket: unplugged at walk time 30.0 s") != std::string::npos);
   const json j = json::parse(r.out);
   CHECK(j["status"] == "complete");
   CHECK(j["foot"]["samples"].get<std::int64_t>() == packets_sent(sim_text, "foot"));
-  // Packets still in the pty's buffer when it hung up are gone with the "cable", as on a real
-  // unplug: at most what the buffer holds, well under a second of data.
+  // Packets still in the pty's buffer when it hung up would be gone with the "cable", as on
+  // a real unplug; as fast as read the simulator waits for the recorder to read what was
+  // sent before it unplugs, so at most the packet of the last step is lost, whatever the load.
   const std::int64_t pocket_sent = packets_sent(sim_text, "pocket");
   CHECK(j["pocket"]["samples"].get<std::int64_t>() <= pocket_sent);
   CHECK(j["pocket"]["samples"].get<std::int64_t>() >= pocket_sent - 100);

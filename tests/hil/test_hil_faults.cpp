@@ -5,6 +5,7 @@
 // the same symlink path.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <filesystem>
 
@@ -32,21 +33,29 @@ TEST_CASE("hil: a device found streaming ignores GoToConfig for a while") {
     o.baud = 921600;
     ServerThread server({pty_link(pty, dev, "dev")}, {});
     device::Session s(io.get_executor(), serial_opener(pty.path(), 921600), pty.path(), o, log.handlers());
-    const auto t0 = Clock::now();
     s.start();
-    REQUIRE(device::run_until(io, 6000ms, [&] { return log.has(SessionEventKind::connected) || log.done(); }));
-    const double secs = std::chrono::duration<double>(Clock::now() - t0).count();
+    REQUIRE(device::run_until(io, 20000ms, [&] { return log.has(SessionEventKind::connected) || log.done(); }));
     REQUIRE(log.has(SessionEventKind::connected));
-    CHECK(s.stats().resets_sent == 0);
+    CHECK(s.stats().resets_sent == 0);  // acknowledged within the 3 s before a Reset
     CHECK(s.stats().go_to_config_sent >= 16);
-    CHECK(secs >= 1.4);  // 15 ignored tries, 100 ms apart
-    CHECK(secs < 4.0);
     REQUIRE(device::run_until(io, 2000ms, [&] { return log.packets.size() >= 20; }));
     s.stop();
     REQUIRE(device::run_until(io, 3000ms, [&] { return log.done(); }));
     server.stop();
     CHECK(dev.stats().go_to_config_ignored == 15);
     CHECK(dev.state() == sim::DeviceState::config);
+    // 15 ignored tries, 100 ms apart, on the device's clock (real-time pace): the 16th
+    // (acknowledged) came at least 15 periods after the first, less a little delivery
+    // jitter, and the period is about 100 ms, not a multiple of it. Measured where the
+    // device receives them, not around the whole handshake on the test's scheduler.
+    const auto& at = dev.stats().go_to_config_ns;
+    REQUIRE(at.size() >= 16);  // and the one of the stop
+    const double span_s = static_cast<double>(at[15] - at[0]) * 1e-9;
+    const double period_s = span_s / 15.0;
+    MESSAGE("16 GoToConfig over " << span_s << " s: every " << period_s * 1e3 << " ms");
+    CHECK(span_s >= 1.4);
+    CHECK(period_s >= 0.095);
+    CHECK(period_s < 0.2);
   }
   SUBCASE("longer than the GoToConfig deadline: the Reset brings it back") {
     WaveSource src(3600 * kSecond);
@@ -56,6 +65,11 @@ TEST_CASE("hil: a device found streaming ignores GoToConfig for a while") {
     c.power_up = sim::PowerUp::measurement;
     // About 8 tries fit in the 800 ms before the Reset; the rest are ignored at stop.
     c.faults.ignore_go_to_config = 12;
+    // After its reboot the device waits this long for the WakeUpAck, else it measures on
+    // its own (counter not restarted by the handshake). 500 ms is a real device's window,
+    // but whether a loaded machine's scheduler answers within it is not what this test
+    // is about: the Reset fallback is.
+    c.wake_window_ns = 5 * kSecond;
     sim::SimDevice dev(c);
     transport::PtyPair pty = open_pty();
     boost::asio::io_context io;
@@ -158,9 +172,11 @@ TEST_CASE("hil: unplugged mid-stream → disconnected within 1 s, then reconnect
   c.source = &src;
   c.baud = 921600;
   c.power_up = sim::PowerUp::measurement;
-  c.faults.disconnect_at_ns = 2 * kSecond;  // walk time, real-time pace
+  // After 100 packets of the measurement the session started, however long its handshake
+  // took on a busy machine.
+  c.faults.disconnect_after_packets = 100;
   sim::SimDevice dev1(c);
-  c.faults.disconnect_at_ns = sim::kNever;
+  c.faults.disconnect_after_packets = 0;
   sim::SimDevice dev2(c);
   transport::PtyPair pty1 = open_pty({link});
   transport::PtyPair pty2;
@@ -191,6 +207,8 @@ TEST_CASE("hil: unplugged mid-stream → disconnected within 1 s, then reconnect
   MESSAGE("disconnect seen " << after_s * 1000 << " ms after the hang-up");
   CHECK(after_s >= 0.0);
   CHECK(after_s < 1.0);
+  // Noticed through the port (the read failed), not by a timeout: no stall came first.
+  CHECK_FALSE(log.has(SessionEventKind::stalled));
   CHECK(d->error.is(DeviceErrc::disconnected));
   CHECK(d->error.message.find(link) != std::string::npos);
   CHECK(d->error.message.find("waiting for it to come back") != std::string::npos);
@@ -222,6 +240,11 @@ TEST_CASE("hil: unplugged mid-stream → disconnected within 1 s, then reconnect
 }
 
 TEST_CASE("hil: unplugged and never back → failed with reconnect_timeout") {
+  namespace fs = std::filesystem;
+  // By a private name that goes away with the port: the freed /dev/pts/N may be handed to
+  // another test's pty while this session keeps trying to reopen its path.
+  std::string tmpl = (fs::temp_directory_path() / "stepcal-hil-XXXXXX").string();
+  REQUIRE(::mkdtemp(tmpl.data()) != nullptr);
   WaveSource src(3600 * kSecond);
   sim::SimDeviceConfig c;
   c.source = &src;
@@ -229,8 +252,8 @@ TEST_CASE("hil: unplugged and never back → failed with reconnect_timeout") {
   c.power_up = sim::PowerUp::measurement;
   c.faults.disconnect_at_ns = 1 * kSecond;
   sim::SimDevice dev(c);
-  transport::PtyPair pty = open_pty();
-  const std::string path = pty.slave_path();
+  transport::PtyPair pty = open_pty({tmpl + "/dev"});
+  const std::string path = pty.path();
   boost::asio::io_context io;
   SessionLog log;
   device::SessionOptions o = quick_options();
@@ -247,4 +270,68 @@ TEST_CASE("hil: unplugged and never back → failed with reconnect_timeout") {
   CHECK(f->error.is(DeviceErrc::reconnect_timeout));
   CHECK(f->error.message.find(path) != std::string::npos);
   MESSAGE(f->error.message);
+  fs::remove_all(tmpl);
+}
+
+TEST_CASE("hil: after an unplug, another device at the same path is not taken for the one that went away") {
+  namespace fs = std::filesystem;
+  std::string tmpl = (fs::temp_directory_path() / "stepcal-hil-XXXXXX").string();
+  REQUIRE(::mkdtemp(tmpl.data()) != nullptr);
+  const std::string link = tmpl + "/foot";
+  WaveSource src(3600 * kSecond);
+  sim::SimDeviceConfig c;
+  c.source = &src;
+  c.baud = 921600;
+  c.power_up = sim::PowerUp::measurement;
+  c.device_id = 0x00B42A01;
+  c.faults.disconnect_at_ns = 1 * kSecond;
+  sim::SimDevice dev1(c);
+  c.faults.disconnect_at_ns = sim::kNever;
+  sim::SimDevice back(c);  // the same device, replugged
+  c.device_id = 0x00B42A77;
+  sim::SimDevice other(c);  // another one that got the port name meanwhile
+  transport::PtyPair pty1 = open_pty({link});
+
+  boost::asio::io_context io;
+  SessionLog log;
+  device::SessionOptions o = quick_options();
+  o.baud = 921600;
+  o.reconnect = true;
+  o.reconnect_period = 100ms;
+  o.reconnect_timeout = 60000ms;  // the test ends it (stop); only a hang would reach it
+  device::Session s(io.get_executor(), serial_opener(link, 921600), link, o, log.handlers());
+  auto server1 = std::make_unique<ServerThread>(std::vector<sim::SimLink>{pty_link(pty1, dev1, "foot")},
+                                                sim::SimServerOptions{});
+  s.start();
+  REQUIRE(device::run_until(io, 20000ms, [&] { return log.has(SessionEventKind::disconnected) || log.done(); }));
+  REQUIRE(log.count(SessionEventKind::connected) == 1);
+  REQUIRE(log.has(SessionEventKind::disconnected));
+  server1->join();
+  const std::size_t before = log.packets.size();
+
+  // Another device at the path: the session talks to it, sees its id and lets go.
+  transport::PtyPair pty2 = open_pty({link});
+  auto server2 = std::make_unique<ServerThread>(std::vector<sim::SimLink>{pty_link(pty2, other, "other")},
+                                                sim::SimServerOptions{});
+  REQUIRE(device::run_until(io, 20000ms, [&] { return s.last_error().is(DeviceErrc::other_device) || log.done(); }));
+  CHECK(s.last_error().message.find("00B42A77") != std::string::npos);
+  CHECK(s.last_error().message.find("00B42A01") != std::string::npos);
+  CHECK(log.count(SessionEventKind::connected) == 1);
+  CHECK(log.packets.size() == before);  // nothing of the other device's stream
+  CHECK(s.state() != device::SessionState::measuring);
+  server2->stop();
+  pty2.hang_up();
+
+  // The right device comes back: connected again, its packets carry its id.
+  transport::PtyPair pty3 = open_pty({link});
+  ServerThread server3({pty_link(pty3, back, "foot")}, {});
+  REQUIRE(device::run_until(io, 20000ms, [&] { return log.count(SessionEventKind::connected) == 2 || log.done(); }));
+  REQUIRE(device::run_until(io, 20000ms, [&] { return log.packets.size() >= before + 20 || log.done(); }));
+  CHECK(std::all_of(log.packets.begin(), log.packets.end(),
+                    [](const device::DevicePacket& p) { return p.device_id == 0x00B42A01U; }));
+  CHECK(s.stats().reconnects == 1);
+  s.stop();
+  REQUIRE(device::run_until(io, 20000ms, [&] { return log.done(); }));
+  server3.stop();
+  fs::remove_all(tmpl);
 }
