@@ -1,3 +1,20 @@
+# One precompiled header for all test executables (support/test_pch.hpp), built once by
+# the test_pch target and reused by every test. A precompiled header only serves units
+# compiled with the same flags and macros, so doctest_main carries every library's
+# interface definitions (fmt, Boost, Eigen, JSON) to all tests alike.
+option(STEPCAL_TEST_PCH "Reuse one precompiled header in every test executable" ON)
+function(stepcal_use_test_pch target)
+  if(STEPCAL_TEST_PCH)
+    target_precompile_headers(${target} REUSE_FROM test_pch)
+    # GCC 12 forgets that libstdc++'s inlined string copies come from a system header
+    # when that header was precompiled, and reports its known false positives there
+    # (GCC bugs 105329, 105651) in test code that only concatenates strings.
+    if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+      target_compile_options(${target} PRIVATE -Wno-array-bounds -Wno-stringop-overflow)
+    endif()
+  endif()
+endfunction()
+
 # One doctest executable per test file, registered with ctest under a label.
 # stepcal_add_tests(<label> <glob> LIBS <targets...>)
 function(stepcal_add_tests label pattern)
@@ -10,6 +27,7 @@ function(stepcal_add_tests label pattern)
     target_compile_definitions(${name} PRIVATE
       STEPCAL_SHARED_DIR="${STEPCAL_SHARED_DIR}"
       STEPCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    stepcal_use_test_pch(${name})
     add_test(NAME ${name} COMMAND ${name})
     set_tests_properties(${name} PROPERTIES LABELS ${label} TIMEOUT 300)
   endforeach()
@@ -20,8 +38,14 @@ endfunction()
 set(STEPCAL_SHARED_DIR "${CMAKE_CURRENT_SOURCE_DIR}" CACHE PATH "Folder holding data/")
 
 add_library(doctest_main STATIC support/doctest_main.cpp)
-target_link_libraries(doctest_main PUBLIC doctest::doctest)
+target_link_libraries(doctest_main PUBLIC doctest::doctest tl::expected fmt::fmt nlohmann_json::nlohmann_json
+                      Eigen3::Eigen Boost::headers Boost::system)
 target_include_directories(doctest_main PUBLIC support)
+if(STEPCAL_TEST_PCH)
+  add_library(test_pch OBJECT support/test_pch.cpp)
+  target_link_libraries(test_pch PRIVATE doctest_main stepcal_options)
+  target_precompile_headers(test_pch PRIVATE support/test_pch.hpp)
+endif()
 
 stepcal_add_tests(unit ${CMAKE_CURRENT_SOURCE_DIR}/xbus/test_*.cpp LIBS stepcal::xbus)
 stepcal_add_tests(data ${CMAKE_CURRENT_SOURCE_DIR}/replay/test_*.cpp LIBS stepcal::xbus)

@@ -9,6 +9,7 @@ foreach(file IN LISTS cli_tests)
     STEPCAL_SHARED_DIR="${STEPCAL_SHARED_DIR}"
     STEPCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(${name} stepcal)
+  stepcal_use_test_pch(${name})
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES LABELS unit TIMEOUT 300)
 endforeach()
