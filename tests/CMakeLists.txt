@@ -2,7 +2,17 @@
 # the test_pch target and reused by every test. A precompiled header only serves units
 # compiled with the same flags and macros, so doctest_main carries every library's
 # interface definitions (fmt, Boost, Eigen, JSON) to all tests alike.
-option(STEPCAL_TEST_PCH "Reuse one precompiled header in every test executable" ON)
+# On by default with clang only. Measured on the 2-core machine (CPU seconds per test
+# file): clang -O1 with sanitizers 11.2 → 10.0 (test_walker), 1.5 → 1.5 (test_frame);
+# g++ -O2 7.7 → 8.3 and 1.4 → 2.7, because g++ reads its whole 180 MB header image into
+# every unit while clang loads what a unit uses. Test files cost their own code
+# generation, not the parsing of their headers.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  set(_stepcal_test_pch_default ON)
+else()
+  set(_stepcal_test_pch_default OFF)
+endif()
+option(STEPCAL_TEST_PCH "Reuse one precompiled header in every test executable" ${_stepcal_test_pch_default})
 function(stepcal_use_test_pch target)
   if(STEPCAL_TEST_PCH)
     target_precompile_headers(${target} REUSE_FROM test_pch)
