@@ -83,6 +83,7 @@ void Session::Impl::detect_next() {
     send(xbus::go_to_config());
     ++stats_.go_to_config_sent;
     ++go_to_config_this_round_;
+    go_to_config_this_baud_ = 1;
     arm(retry_timer_, opt_.go_to_config_retry, &Impl::on_go_to_config_retry);
     arm(step_timer_, opt_.autobaud_probe, &Impl::on_detect_timeout);
     return;
@@ -99,7 +100,17 @@ void Session::Impl::detect_next() {
         {}});
 }
 
-void Session::Impl::on_detect_timeout() { detect_next(); }
+void Session::Impl::on_detect_timeout() {
+  // A baud is given up only after its probe window AND three GoToConfig at it: on a busy
+  // host the timers fire late and together, and one try (whose reply may land in the
+  // read that the baud change discards) is no test of a baud.
+  constexpr std::uint64_t kMinTriesPerBaud = 3;
+  if (go_to_config_this_baud_ < kMinTriesPerBaud) {
+    arm(step_timer_, opt_.go_to_config_retry, &Impl::on_detect_timeout);
+    return;
+  }
+  detect_next();
+}
 
 void Session::Impl::on_baud_found(const xbus::MessageView& m) {
   // A checksum-valid frame of a known message id: the line speed is right (noise at
@@ -134,6 +145,7 @@ void Session::Impl::on_go_to_config_retry() {
       send(xbus::go_to_config());
       ++stats_.go_to_config_sent;
       ++go_to_config_this_round_;
+      if (state_ == SessionState::detecting) ++go_to_config_this_baud_;
       arm(retry_timer_, opt_.go_to_config_retry, &Impl::on_go_to_config_retry);
       return;
     default: return;

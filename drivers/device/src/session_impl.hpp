@@ -144,6 +144,7 @@ class Session::Impl : public std::enable_shared_from_this<Session::Impl> {
   std::uint64_t frames_this_round_ = 0;  // valid frames since this GoToConfig round began
   std::uint64_t packets_this_round_ = 0;
   std::uint64_t go_to_config_this_round_ = 0;
+  std::uint64_t go_to_config_this_baud_ = 0;  // autodetection: tries at the baud being probed
   std::int64_t handshake_started_ns_ = 0;
   std::deque<Request> requests_;
   int attempts_ = 0;

@@ -44,8 +44,10 @@ struct SessionOptions {
   // 921600 (MTw / Awinda), 2000000, 460800, 230400, then the slow ones.
   std::vector<std::uint32_t> baud_candidates = {115200, 921600, 2000000, 460800, 230400, 57600, 38400, 19200, 9600};
   // How long one candidate is probed (GoToConfig sent every go_to_config_retry);
-  // a valid frame of a known message id accepts the baud. Default 350 ms: at least
-  // three GoToConfig per baud, and long enough for a 100 Hz stream to show a frame.
+  // a valid frame of a known message id accepts the baud. Default 350 ms: three or four
+  // GoToConfig per baud, and long enough for a 100 Hz stream to show a frame. A baud is
+  // left only after this window and three GoToConfig at it (on a busy host the window
+  // can pass before the tries are sent).
   Millis autobaud_probe{350};
 
   // ---- handshake --------------------------------------------------------------------
