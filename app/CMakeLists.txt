@@ -44,10 +44,13 @@ target_sources(stepcal_app_lib PRIVATE
 target_link_libraries(stepcal_app_lib PUBLIC stepcal::nav_calibration stepcal::nav_eval)
 
 # The analysis of a walk shared by pocket, process, evaluate and calibrate; stored walks
-# as sample sources; the Xbus → sample conversion every reader shares.
+# as sample sources; the Xbus → sample conversion every reader shares; a simulated
+# walk's true strides against the detections (the realistic tests and the paper's bench).
 target_sources(stepcal_app_lib PRIVATE
   src/analysis/walk_analysis.cpp
   src/analysis/sim_recording.cpp
+  src/analysis/sim_truth_strides.cpp
+  src/analysis/sim_walk_time.cpp
   src/analysis/file_source.cpp
   src/simulated/simulated_pair.cpp
   src/input/device_clock.cpp

@@ -3,72 +3,17 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
-#include <vector>
+#include <utility>
 
-#include "device_clock.hpp"
+#include "analysis/sim_truth_strides.hpp"
 
 namespace stepcal::bench {
 
-namespace ev = nav::eval;
-
-namespace {
-
-// Beyond this heading change a true stride counts as a turn (the matcher reports turns apart).
-constexpr double kTurnDeg = 30.0;
-// A foot INS stride that climbs or drops more than this is a stair stride (a riser is 0.15–0.19 m).
-constexpr double kFootStairM = 0.1;
-
-ev::StrideClass class_of(sim::StrideKind k) {
-  if (k == sim::StrideKind::stairs_up) return ev::StrideClass::stairs_up;
-  if (k == sim::StrideKind::stairs_down) return ev::StrideClass::stairs_down;
-  return ev::StrideClass::level;
-}
-
-// The true strides, timed at the thigh's flexion peak (what a gait cycle reports) or at
-// the start of the stance they arrive in (what a foot INS stride reports).
-std::vector<ev::ReferenceStride> references(const std::vector<sim::TrueStride>& strides, bool at_stance) {
-  std::vector<ev::ReferenceStride> out;
-  for (std::size_t i = 0; i < strides.size(); ++i) {
-    const sim::TrueStride& s = strides[i];
-    ev::ReferenceStride r;
-    r.t_ns = at_stance ? s.end_ns : s.thigh_max_ns;
-    r.cls = class_of(s.kind);
-    if (s.kind == sim::StrideKind::start) {
-      r.role = ev::StrideRole::start;
-    } else if (s.kind == sim::StrideKind::stop) {
-      r.role = ev::StrideRole::stop;
-    } else if (i > 0 && std::abs(std::remainder(s.heading_deg - strides[i - 1].heading_deg, 360.0)) > kTurnDeg) {
-      r.role = ev::StrideRole::turn;
-    }
-    out.push_back(r);
-  }
-  return out;
-}
-
-ev::StrideClass class_of(nav::pocket::Activity a) {
-  if (a == nav::pocket::Activity::stairs_up) return ev::StrideClass::stairs_up;
-  if (a == nav::pocket::Activity::stairs_down) return ev::StrideClass::stairs_down;
-  return ev::StrideClass::level;
-}
-
-}  // namespace
-
 WalkDetection detect_strides(const app::SimRecording& rec, const app::PocketRun& run) {
   WalkDetection w;
-  std::vector<ev::DetectedStride> cycles;
-  for (const auto& c : run.walk.cycles) {
-    cycles.push_back({walk_time_ns(c.t_max_ns, rec.pocket_clock_offset_ns, rec.pocket_clock_drift_ppm),
-                      class_of(c.activity)});
-  }
-  w.pocket = ev::match_strides(references(rec.strides, false), cycles);
-  std::vector<ev::DetectedStride> steps;
-  for (const auto& s : run.walk.strides) {
-    const ev::StrideClass cls = s.height_change_m > kFootStairM    ? ev::StrideClass::stairs_up
-                                : s.height_change_m < -kFootStairM ? ev::StrideClass::stairs_down
-                                                                   : ev::StrideClass::level;
-    steps.push_back({walk_time_ns(s.end_ns, rec.foot_clock_offset_ns, rec.foot_clock_drift_ppm), cls});
-  }
-  w.foot = ev::match_strides(references(rec.strides, true), steps);
+  app::SimStrideMatches matches = app::match_true_strides(rec, run);
+  w.pocket = std::move(matches.pocket);
+  w.foot = std::move(matches.foot);
   for (std::size_t i = 0; i < rec.strides.size(); ++i) {
     const sim::TrueStride& t = rec.strides[i];
     if (t.kind != sim::StrideKind::level) continue;

@@ -1,8 +1,9 @@
 #pragma once
 // How well the pocket INS and the foot INS found a simulated walk's true strides: the
 // gait cycles paired with the true strides at the thigh's flexion peak, the foot INS's
-// strides at the stance they arrive in (nav/eval/stride_match.hpp), both on walk time.
-// Summed over walks into the detection figures of docs/results.md.
+// strides at the stance they arrive in, both on walk time (the app's rule,
+// analysis/sim_truth_strides.hpp, which the realistic tests use too), with the errors of
+// the paired strides. Summed over walks into the detection figures of docs/results.md.
 #include "analysis/pocket_run.hpp"
 #include "analysis/sim_recording.hpp"
 #include "stepcal/nav/eval/stride_match.hpp"

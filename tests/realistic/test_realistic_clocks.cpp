@@ -27,7 +27,7 @@ TEST_CASE("realistic walks on two clocks: aligned to the true map, nearly every 
     const cal::ClockAlignment& c = *res.clocks;
     // The foot device's time of a pocket device time, from the simulator's two clocks.
     const auto true_foot_s = [&](std::int64_t pocket_ns) {
-      const std::int64_t walk_ns = test::walk_time_ns(pocket_ns, r.rec.pocket_clock_offset_ns, r.rec.pocket_clock_drift_ppm);
+      const std::int64_t walk_ns = app::walk_time_ns(pocket_ns, r.rec.pocket_clock_offset_ns, r.rec.pocket_clock_drift_ppm);
       return 1e-9 * static_cast<double>(walk_ns - r.rec.foot_clock_offset_ns) * (1.0 + r.rec.foot_clock_drift_ppm * 1e-6);
     };
     const auto& cycles = r.run.walk.cycles;
