@@ -66,15 +66,8 @@ void Pipeline::offset_step(const CalibrationSample& s, int id) {
     if (std::abs(r - model_.offset_m) > gate) samples_[static_cast<std::size_t>(id)].excluded = Exclusion::outlier;
   }
   if (!converged_) return;
-  const DriftReading d = drift_.add(r);
+  const DriftReading d = watch_drift(s, r, OffsetSource::learned);
   if (!d.drift) return;
-  char buf[320];
-  std::snprintf(buf, sizeof buf,
-                "the step-length offset has drifted: the last %zu strides give %.3f m, %.3f m from the %.3f m in use "
-                "(threshold %.3f m); the sensor has probably moved on the thigh%s",
-                drift_.size(), d.recent_offset_m, d.recent_offset_m - model_.offset_m, model_.offset_m, d.threshold_m,
-                o_.drift_recalibration ? ", re-calibrating the offset from the foot IMU" : "");
-  report_drift(s, d, buf);
   if (!o_.drift_recalibration) {
     drift_.reset();
     return;
@@ -242,26 +235,36 @@ void Pipeline::fixed_drift_step(const CalibrationSample& s) {
   // A stored full calibration in use: say so when this walk's offset departs from it.
   if (o_.mode != Mode::full || calibrating_full_) return;
   const double r = s.length_m - model_.slope_m_per_deg * s.amplitude_deg;
-  const DriftReading d = drift_.add(r);
-  if (!d.drift) return;
-  char buf[320];
-  std::snprintf(buf, sizeof buf,
-                "this walk's step-length offset (%.3f m over the last %zu strides) departs from the stored %.3f m by more "
-                "than %.3f m; the sensor has probably moved: use hybrid mode to re-calibrate the offset",
-                d.recent_offset_m, drift_.size(), model_.offset_m, d.threshold_m);
-  report_drift(s, d, buf);
-  drift_.reset();
+  if (watch_drift(s, r, OffsetSource::stored).drift) drift_.reset();
 }
 
-void Pipeline::report_drift(const CalibrationSample& s, const DriftReading& d, std::string message) {
+DriftReading Pipeline::watch_drift(const CalibrationSample& s, double residual, OffsetSource source) {
+  const DriftReading d = drift_.add(residual);
+  if (!d.drift) return d;
+  // The message says what follows: a learned offset is re-calibrated (when allowed), a
+  // stored one only the user can replace.
+  char buf[320];
+  if (source == OffsetSource::learned) {
+    std::snprintf(buf, sizeof buf,
+                  "the step-length offset has drifted: the last %zu strides give %.3f m, %.3f m from the %.3f m in use "
+                  "(threshold %.3f m); the sensor has probably moved on the thigh%s",
+                  drift_.size(), d.recent_offset_m, d.recent_offset_m - model_.offset_m, model_.offset_m, d.threshold_m,
+                  o_.drift_recalibration ? ", re-calibrating the offset from the foot IMU" : "");
+  } else {
+    std::snprintf(buf, sizeof buf,
+                  "this walk's step-length offset (%.3f m over the last %zu strides) departs from the stored %.3f m by "
+                  "more than %.3f m; the sensor has probably moved: use hybrid mode to re-calibrate the offset",
+                  d.recent_offset_m, drift_.size(), model_.offset_m, d.threshold_m);
+  }
   ++drifts_;
   DriftDetected ev;
   ev.t_ns = s.t_ns;
   ev.offset_in_use_m = model_.offset_m;
   ev.recent_offset_m = d.recent_offset_m;
   ev.threshold_m = d.threshold_m;
-  ev.message = std::move(message);
+  ev.message = buf;
   events_.emplace_back(std::move(ev));
+  return d;
 }
 
 void Pipeline::process(const StridePair& p) {

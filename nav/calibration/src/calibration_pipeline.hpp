@@ -55,8 +55,12 @@ class Pipeline {
   void offset_step(const CalibrationSample& s, int id);
   void full_step(const CalibrationSample& s);
   void fixed_drift_step(const CalibrationSample& s);
-  // Counts a drift and queues its event (the message says what follows from it).
-  void report_drift(const CalibrationSample& s, const DriftReading& d, std::string message);
+  // Where the offset in use came from: learned on this walk (offset, hybrid, once
+  // converged) or a stored full calibration (full mode).
+  enum class OffsetSource { learned, stored };
+  // Feeds one residual to the drift monitor; on a drift, counts it and queues its event
+  // (the message says what follows from it for that source). Returns the reading.
+  DriftReading watch_drift(const CalibrationSample& s, double residual, OffsetSource source);
   void mark_rejected(const std::vector<int>& ids);
   void set_model(std::int64_t t, const pocket::StepModel& m, ModelChange::Why why, std::size_t n);
   void check_convergence(std::int64_t t);
