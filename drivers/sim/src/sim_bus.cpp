@@ -4,6 +4,7 @@
 #include <utility>
 
 #include "sim_detail.hpp"
+#include "sim_request_payloads.hpp"
 
 namespace stepcal::sim {
 
@@ -230,15 +231,9 @@ void SimBus::process_master(const xbus::Message& m, std::vector<std::uint8_t>& o
   if (state_ == DeviceState::rebooting || state_ == DeviceState::off) return;
   const auto& pl = m.payload;
   const bool measuring = state_ == DeviceState::measurement;
-  if (measuring) {
-    switch (m.mid) {
-      case mid::go_to_config:
-      case mid::go_to_measurement:
-      case mid::reset:
-      case mid::set_no_rotation:
-      case mid::wake_up_ack: break;
-      default: reply_error(errc::invalid_message, out); return;
-    }
+  if (measuring && !device_detail::accepted_while_measuring(m.mid)) {
+    reply_error(errc::invalid_message, out);
+    return;
   }
 
   switch (m.mid) {
@@ -294,52 +289,33 @@ void SimBus::process_master(const xbus::Message& m, std::vector<std::uint8_t>& o
       reply(mid::device_id, p, out);
       return;
     }
-    case mid::req_product_code: {
+    case mid::req_product_code:
       if (!pl.empty()) break;
-      std::vector<std::uint8_t> p;
-      device_detail::put_text(p, cfg_.product_code, std::max(cfg_.product_code_size, cfg_.product_code.size()));
-      reply(mid::product_code, p, out);
+      reply(mid::product_code, device_detail::product_code_payload(cfg_.product_code, cfg_.product_code_size), out);
       return;
-    }
-    case mid::req_fw_rev: {
+    case mid::req_fw_rev:
       if (!pl.empty()) break;
-      std::vector<std::uint8_t> p{cfg_.firmware.major, cfg_.firmware.minor, cfg_.firmware.revision};
-      if (cfg_.firmware.build || cfg_.firmware.svn) {
-        device_detail::put32(p, cfg_.firmware.build.value_or(0));
-        device_detail::put32(p, cfg_.firmware.svn.value_or(0));
-      }
-      reply(mid::firmware_rev, p, out);
+      reply(mid::firmware_rev, device_detail::firmware_payload(cfg_.firmware), out);
       return;
-    }
-    case mid::req_hardware_version: {
+    case mid::req_hardware_version:
       if (!pl.empty()) break;
-      const std::uint8_t p[2] = {cfg_.hardware.major, cfg_.hardware.minor};
-      reply(mid::hardware_version, p, out);
+      reply(mid::hardware_version, device_detail::hardware_payload(cfg_.hardware), out);
       return;
-    }
     case mid::req_configuration:
       if (!pl.empty()) break;
       reply(mid::configuration, configuration_payload(), out);
       return;
 
     case mid::set_output_configuration: {
-      if (pl.empty()) {
-        std::vector<std::uint8_t> p;
-        if (!devices_.empty()) {
-          for (const auto& e : devices_.front()->output_configuration()) {
-            device_detail::put16(p, e.xdi);
-            device_detail::put16(p, e.freq_hz);
-          }
-        }
+      if (pl.empty()) {  // ReqOutputConfiguration: the devices share one, the first's answers
+        const std::vector<std::uint8_t> p =
+            devices_.empty() ? std::vector<std::uint8_t>{}
+                             : device_detail::output_configuration_payload(devices_.front()->output_configuration());
         reply(mid::output_configuration_ack, p, out);
         return;
       }
       if (pl.size() % 4 != 0) break;
-      std::vector<xbus::OutputConfigEntry> entries;
-      for (std::size_t i = 0; i + 3 < pl.size(); i += 4) {
-        entries.push_back({static_cast<std::uint16_t>((pl[i] << 8) | pl[i + 1]),
-                           static_cast<std::uint16_t>((pl[i + 2] << 8) | pl[i + 3])});
-      }
+      const std::vector<xbus::OutputConfigEntry> entries = device_detail::read_output_configuration(pl);
       double load = 0.0;
       for (const auto& d : devices_) {
         // Validity only here (a load of -inf disables the capacity test); the
@@ -385,15 +361,9 @@ void SimBus::process_master(const xbus::Message& m, std::vector<std::uint8_t>& o
       return;
 
     case mid::set_option_flags: {
-      if (pl.size() == 8) {
-        const std::uint32_t set = (std::uint32_t{pl[0]} << 24) | (std::uint32_t{pl[1]} << 16) |
-                                  (std::uint32_t{pl[2]} << 8) | pl[3];
-        const std::uint32_t clear = (std::uint32_t{pl[4]} << 24) | (std::uint32_t{pl[5]} << 16) |
-                                    (std::uint32_t{pl[6]} << 8) | pl[7];
-        option_flags_ = (option_flags_ | set) & ~clear;
-      } else if (!pl.empty()) {
-        break;
-      }
+      const auto flags = device_detail::option_flags_after(option_flags_, pl);
+      if (!flags) break;
+      option_flags_ = *flags;
       std::vector<std::uint8_t> p;
       device_detail::put32(p, option_flags_);
       reply(mid::option_flags_ack, p, out);

@@ -9,12 +9,12 @@
 #include <vector>
 
 #include "sim_detail.hpp"
+#include "sim_request_payloads.hpp"
 
 namespace stepcal::sim {
 
 namespace {
 
-using xbus::OutputConfigEntry;
 namespace mid = xbus::mid;
 namespace errc = xbus::device_errc;
 
@@ -126,15 +126,9 @@ void SimDevice::process(const xbus::Message& m, std::vector<std::uint8_t>& out) 
   const bool measuring = state_ == DeviceState::measurement;
 
   // Measurement state accepts a few messages only.
-  if (measuring) {
-    switch (m.mid) {
-      case mid::go_to_config:
-      case mid::go_to_measurement:
-      case mid::reset:
-      case mid::set_no_rotation:
-      case mid::wake_up_ack: break;
-      default: reply_error(errc::invalid_message, out); return;
-    }
+  if (measuring && !device_detail::accepted_while_measuring(m.mid)) {
+    reply_error(errc::invalid_message, out);
+    return;
   }
 
   switch (m.mid) {
@@ -198,31 +192,20 @@ void SimDevice::process(const xbus::Message& m, std::vector<std::uint8_t>& out) 
       return;
     }
 
-    case mid::req_product_code: {
+    case mid::req_product_code:
       if (!pl.empty()) break;
-      std::vector<std::uint8_t> p;
-      device_detail::put_text(p, cfg_.product_code, std::max(cfg_.product_code_size, cfg_.product_code.size()));
-      reply(mid::product_code, p, out);
+      reply(mid::product_code, device_detail::product_code_payload(cfg_.product_code, cfg_.product_code_size), out);
       return;
-    }
 
-    case mid::req_fw_rev: {
+    case mid::req_fw_rev:
       if (!pl.empty()) break;
-      std::vector<std::uint8_t> p{cfg_.firmware.major, cfg_.firmware.minor, cfg_.firmware.revision};
-      if (cfg_.firmware.build || cfg_.firmware.svn) {
-        device_detail::put32(p, cfg_.firmware.build.value_or(0));
-        device_detail::put32(p, cfg_.firmware.svn.value_or(0));
-      }
-      reply(mid::firmware_rev, p, out);
+      reply(mid::firmware_rev, device_detail::firmware_payload(cfg_.firmware), out);
       return;
-    }
 
-    case mid::req_hardware_version: {
+    case mid::req_hardware_version:
       if (!pl.empty()) break;
-      const std::uint8_t p[2] = {cfg_.hardware.major, cfg_.hardware.minor};
-      reply(mid::hardware_version, p, out);
+      reply(mid::hardware_version, device_detail::hardware_payload(cfg_.hardware), out);
       return;
-    }
 
     case mid::req_configuration: {
       if (!pl.empty()) break;
@@ -238,20 +221,11 @@ void SimDevice::process(const xbus::Message& m, std::vector<std::uint8_t>& out) 
 
     case mid::set_output_configuration: {
       if (pl.empty()) {  // ReqOutputConfiguration
-        std::vector<std::uint8_t> p;
-        for (const auto& e : outputs_cfg_) {
-          device_detail::put16(p, e.xdi);
-          device_detail::put16(p, e.freq_hz);
-        }
-        reply(mid::output_configuration_ack, p, out);
+        reply(mid::output_configuration_ack, device_detail::output_configuration_payload(outputs_cfg_), out);
         return;
       }
       if (pl.size() % 4 != 0) break;
-      std::vector<OutputConfigEntry> entries;
-      for (std::size_t i = 0; i + 3 < pl.size(); i += 4) {
-        entries.push_back({static_cast<std::uint16_t>((pl[i] << 8) | pl[i + 1]),
-                           static_cast<std::uint16_t>((pl[i + 2] << 8) | pl[i + 3])});
-      }
+      const std::vector<xbus::OutputConfigEntry> entries = device_detail::read_output_configuration(pl);
       if (auto code = check_output_configuration(entries, bus_baud_ ? bus_other_load_ : 0.0)) {
         reply_error(*code, out);
         return;
@@ -285,15 +259,9 @@ void SimDevice::process(const xbus::Message& m, std::vector<std::uint8_t>& out) 
       return;
 
     case mid::set_option_flags: {
-      if (pl.size() == 8) {
-        const std::uint32_t set = (std::uint32_t{pl[0]} << 24) | (std::uint32_t{pl[1]} << 16) |
-                                  (std::uint32_t{pl[2]} << 8) | pl[3];
-        const std::uint32_t clear = (std::uint32_t{pl[4]} << 24) | (std::uint32_t{pl[5]} << 16) |
-                                    (std::uint32_t{pl[6]} << 8) | pl[7];
-        option_flags_ = (option_flags_ | set) & ~clear;
-      } else if (!pl.empty()) {
-        break;
-      }
+      const auto flags = device_detail::option_flags_after(option_flags_, pl);
+      if (!flags) break;
+      option_flags_ = *flags;
       std::vector<std::uint8_t> p;
       device_detail::put32(p, option_flags_);
       reply(mid::option_flags_ack, p, out);
