@@ -33,11 +33,50 @@ void detail(const test::RealisticRun& r) {
     const bool stairs = c.activity == nav::pocket::Activity::stairs_up || c.activity == nav::pocket::Activity::stairs_down;
     const bool true_stairs = s.kind == sim::StrideKind::stairs_up || s.kind == sim::StrideKind::stairs_down;
     if (stairs != true_stairs) {
-      std::printf("  %zu (%s) at %.2f s taken for %s: true min/max %.1f/%.1f°, cycle %.1f/%.1f°\n", i,
+      std::printf("  %zu (%s) at %.2f s taken for %s: true min/max %.1f/%.1f°, cycle %.1f/%.1f°, rise %+.3f m\n", i,
                   std::string(sim::stride_kind_name(s.kind)).c_str(), t, std::string(nav::pocket::activity_name(c.activity)).c_str(),
-                  s.thigh_min_deg, s.thigh_max_deg, c.pitch_min_deg, c.pitch_max_deg);
+                  s.thigh_min_deg, s.thigh_max_deg, c.pitch_min_deg, c.pitch_max_deg, c.rise_m);
     }
   }
+  // The measured rise per true stride class (flight ends apart: they climb one riser).
+  struct Stats {
+    int n = 0, nan = 0;
+    double sum = 0, sq = 0, lo = 1e9, hi = -1e9;
+    std::vector<double> all;
+    void add(double v) {
+      if (std::isnan(v)) { ++nan; return; }
+      ++n; sum += v; sq += v * v; lo = std::min(lo, v); hi = std::max(hi, v);
+      all.push_back(v);
+    }
+    [[nodiscard]] double q(double f) const {
+      if (all.empty()) return 0.0;
+      std::vector<double> v = all;
+      std::sort(v.begin(), v.end());
+      return v[static_cast<std::size_t>(f * static_cast<double>(v.size() - 1))];
+    }
+  };
+  Stats level, up, down, up_end, down_end;
+  const auto stair = [](sim::StrideKind k) { return k == sim::StrideKind::stairs_up || k == sim::StrideKind::stairs_down; };
+  for (std::size_t i = 0; i < r.rec.strides.size(); ++i) {
+    const auto& s = r.rec.strides[i];
+    const int j = r.pocket_match.pair_of_truth[i];
+    if (j < 0) continue;
+    const double v = r.run.walk.cycles[static_cast<std::size_t>(j)].rise_m;
+    const bool end = (i == 0 || !stair(r.rec.strides[i - 1].kind)) || (i + 1 >= r.rec.strides.size() || !stair(r.rec.strides[i + 1].kind));
+    if (s.kind == sim::StrideKind::stairs_up) (end ? up_end : up).add(v);
+    else if (s.kind == sim::StrideKind::stairs_down) (end ? down_end : down).add(v);
+    else level.add(v);
+  }
+  const auto line = [](const char* name, const Stats& x) {
+    const double m = x.n ? x.sum / x.n : 0.0;
+    std::printf("  rise %-9s n %4d (nan %3d): mean %+.3f sd %.3f min %+.3f max %+.3f m; p5 %+.3f p25 %+.3f p50 %+.3f p75 %+.3f p95 %+.3f\n", name, x.n, x.nan, m,
+                x.n ? std::sqrt(std::max(0.0, x.sq / x.n - m * m)) : 0.0, x.lo, x.hi, x.q(0.05), x.q(0.25), x.q(0.5), x.q(0.75), x.q(0.95));
+  };
+  line("level", level);
+  line("up", up);
+  line("up end", up_end);
+  line("down", down);
+  line("down end", down_end);
 }
 
 void heading_line(const char* profile, int user, const std::string& route, const char* ins, const test::InsHeading& h) {

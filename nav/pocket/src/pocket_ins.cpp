@@ -18,6 +18,7 @@
 #include "stepcal/nav/pocket/slip_detector.hpp"
 #include "stepcal/nav/pocket/still_detector.hpp"
 #include "stepcal/nav/pocket/thigh_frame.hpp"
+#include "stepcal/nav/pocket/vertical_motion.hpp"
 #include "stepcal/nav/rotation.hpp"
 
 namespace stepcal::nav::pocket {
@@ -62,6 +63,7 @@ class PocketIns::Impl {
         act_(o.activity),
         dr_(o.stairs),
         lookback_(static_cast<std::size_t>(std::ceil(o.mounting.lookback_s * o.input.max_rate_hz)) + 1),
+        vert_(o.mounting.lookback_s + 2.0 * o.gait.max_period_s),
         model_(o.step_model) {}
 
   NavResult<void> push(const ImuSample& s);
@@ -78,6 +80,7 @@ class PocketIns::Impl {
   ActivityClassifier act_;
   DeadReckoning dr_;
   LookbackBuffer lookback_;
+  VerticalMotion vert_;  // the thigh's rise per cycle (measured, not yet used to classify)
   StepModel model_;
   std::vector<PocketEvent> events_;
   PocketInsSummary sum_;
@@ -340,6 +343,11 @@ GaitCycle PocketIns::Impl::make_cycle(const RawCycle& raw, bool replayed) {
   c.amplitude_deg = raw.amplitude_deg();
   c.period_s = raw.period_s;
   c.activity = act_.classify_cycle(raw, standing_ref_);
+  // The rise over one gait period, peak to peak (a bout's first cycle has no period).
+  if (raw.period_s > 0.0) {
+    const std::int64_t t0 = raw.t_max_ns - static_cast<std::int64_t>(std::llround(raw.period_s * 1e9));
+    if (auto r = vert_.rise_m(t0, raw.t_max_ns)) c.rise_m = *r;
+  }
   double heading = std::atan2(fwd_sum_.y(), fwd_sum_.x()) * kDegPerRad;
   fwd_sum_.setZero();
   if (!heading_offset_set_) {
@@ -370,6 +378,10 @@ void PocketIns::Impl::publish(GaitCycle c) {
   sum_.height_m = dr_.p_n().z();
   sum_.p_n = dr_.p_n();
   set_activity(c.t_ns, c.activity);
+  // A level cycle is the vertical velocity's reference: its mean vertical velocity is zero.
+  if (c.activity == Activity::walking && c.period_s > 0.0) {
+    vert_.level_cycle(c.t_max_ns - static_cast<std::int64_t>(std::llround(c.period_s * 1e9)), c.t_max_ns);
+  }
   events_.emplace_back(c);
 
   recent_.push_back(c);
@@ -548,6 +560,7 @@ NavResult<void> PocketIns::Impl::push(const ImuSample& s) {
       if (auto run = still_.flush()) on_still_end(*run);
       end_bout();
       gait_.reset();
+      vert_.reset();
       gait_was_still_ = false;
       fwd_sum_.setZero();
       cycle_rate_.clear();
@@ -578,6 +591,7 @@ NavResult<void> PocketIns::Impl::push(const ImuSample& s) {
 
   const Eigen::Vector3d w = s.gyr_radps - bias_.bias_at(s.t_ns);
   att_.update(w, s.acc_mps2, dt);
+  vert_.push(s.t_ns, (att_.q_nb() * s.acc_mps2).z() - att_.gravity_mps2(), still);
   if (o_.mag.enabled && s.mag_b) {
     if (still && !mag_.has_reference()) {
       mag_sum_n_ += att_.q_nb() * *s.mag_b;

@@ -44,6 +44,7 @@ class AttitudeFilter {
   }
   // |g| used by the weighting (e.g. the mean |f| measured while still).
   void set_gravity(double gravity_mps2) { g_ = gravity_mps2; }
+  [[nodiscard]] double gravity_mps2() const { return g_; }
 
   [[nodiscard]] const Eigen::Quaterniond& q_nb() const { return q_; }
   // The navigation frame's up axis (0, 0, 1) seen in the body frame.

@@ -7,6 +7,7 @@
 // the mean walking posture).
 
 #include <cstdint>
+#include <limits>
 #include <string_view>
 #include <variant>
 #include <vector>
@@ -56,6 +57,10 @@ struct GaitCycle {
   StepModel model;              // the model in force
   double stride_m = 0.0;        // horizontal advance (model on level ground, treads on stairs)
   double height_change_m = 0.0; // ± steps_per_cycle · riser on stairs, else 0
+  // What the thigh rose over the gait period that ends at this cycle's peak [m], from its
+  // accelerometer (VerticalMotion); NaN when not measured (a bout's first cycle, no
+  // reference yet). Measured and reported; the activity does not use it yet (docs/pocket-ins.md).
+  double rise_m = std::numeric_limits<double>::quiet_NaN();
   Eigen::Vector3d p_n = Eigen::Vector3d::Zero();  // position after this cycle
   std::uint32_t flags = 0;      // CycleFlag bits
   // This cycle's own swing axis in b (the principal axis of the rate since the previous
