@@ -72,6 +72,26 @@ void detail(const test::RealisticRun& r) {
     std::printf("  rise %-9s n %4d (nan %3d): mean %+.3f sd %.3f min %+.3f max %+.3f m; p5 %+.3f p25 %+.3f p50 %+.3f p75 %+.3f p95 %+.3f\n", name, x.n, x.nan, m,
                 x.n ? std::sqrt(std::max(0.0, x.sq / x.n - m * m)) : 0.0, x.lo, x.hi, x.q(0.05), x.q(0.25), x.q(0.5), x.q(0.75), x.q(0.95));
   };
+  // Every flight's ends, as the pocket INS saw them: two strides before and after.
+  for (std::size_t i = 1; i + 1 < r.rec.strides.size(); ++i) {
+    const bool here = stair(r.rec.strides[i].kind);
+    const bool before = stair(r.rec.strides[i - 1].kind);
+    if (here == before) continue;
+    std::printf("  flight %s at %.1f s:", here ? "start" : "end", 1e-9 * static_cast<double>(r.rec.strides[i].thigh_max_ns));
+    for (std::size_t k = i >= 2 ? i - 2 : 0; k <= i + 2 && k < r.rec.strides.size(); ++k) {
+      const int j = r.pocket_match.pair_of_truth[k];
+      const auto kind = r.rec.strides[k].kind;
+      const char* t = kind == sim::StrideKind::stairs_up ? "U" : kind == sim::StrideKind::stairs_down ? "D" : "L";
+      if (j < 0) {
+        std::printf("  %s/-", t);
+        continue;
+      }
+      const auto& c = r.run.walk.cycles[static_cast<std::size_t>(j)];
+      const char* a = c.activity == nav::pocket::Activity::stairs_up ? "U" : c.activity == nav::pocket::Activity::stairs_down ? "D" : "L";
+      std::printf("  %s/%s %+.2f", t, a, c.rise_m);
+    }
+    std::printf("\n");
+  }
   line("level", level);
   line("up", up);
   line("up end", up_end);

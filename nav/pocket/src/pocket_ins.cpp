@@ -34,6 +34,11 @@ constexpr double kReferenceChangeDeg = 3.0;
 constexpr std::size_t kRecentCycles = 64;
 // Neighbours on each side whose Δθ stands in for a corrupted one.
 constexpr int kNeighbours = 3;
+// Rises that decide at a flight's ends, in risers (apply_rise): a cycle that went the other
+// way than the pitch says by more than a quarter riser; a descent's first cycle that fell by
+// less than half a riser (a stair cycle falls two; level walking returns within a few cm).
+constexpr double kRiseEdgeRisers = 0.25;
+constexpr double kFlightStartRisers = 0.5;
 
 std::string at_time(const ImuSample& s, std::uint64_t index) {
   char buf[96];
@@ -117,6 +122,8 @@ class PocketIns::Impl {
   Activity activity_ = Activity::unknown;
   int bout_ = -1;
   std::optional<GaitCycle> held_;       // a stair look-alike waiting for the next cycle
+  std::optional<GaitCycle> pending_;    // the last cycle, waiting for the next one's minimum (its rise)
+  Activity prev_activity_ = Activity::unknown;  // the cycle before it, as decided
   double prev_period_s_ = 0.0;          // the last cycle's, for the steadiness test
   double prev_amplitude_deg_ = 0.0;
   bool last_published_stairs_ = false;
@@ -136,7 +143,10 @@ class PocketIns::Impl {
   GaitCycle make_cycle(const RawCycle& raw, bool replayed);
   void publish(GaitCycle c);
   void release_held();
-  void end_bout();
+  void end_bout(std::optional<std::int64_t> end_ns);
+  void finalize_pending(std::optional<std::int64_t> end_ns, const GaitCycle* next);
+  void route_cycle(const GaitCycle& c);
+  void apply_rise(GaitCycle& c);
   void rebuild_frame(const Eigen::Vector3d& reference_up_b);
   void on_slip(const SlipDetection& d, std::int64_t t_ns);
   [[nodiscard]] std::vector<double> neighbour_amplitudes(int index, int bout, const std::vector<int>& affected) const;
@@ -265,6 +275,7 @@ void PocketIns::Impl::on_mounting(std::int64_t t_ns, MountingEstimator::Change c
     }
     return;
   }
+  finalize_pending(std::nullopt, nullptr);
   release_held();
   ev.reason = MountingEvent::Reason::shifted;
   ev.change_deg = mount_.last_shift_deg();
@@ -292,8 +303,65 @@ void PocketIns::Impl::on_mounting(std::int64_t t_ns, MountingEstimator::Change c
 // has at least three risers, so at least two consecutive stair cycles of one leg, while
 // level walking gives isolated look-alikes (the half swing from standing, a slipped
 // pocket, a step onto a kerb). Such a cycle waits for the next one to decide.
+//
+// Before that, each cycle waits for the next one's minimum: its rise is measured from its own
+// minimum (this leg's toe off) to the next (this leg's next toe off), the span in which its
+// foot lands and the body follows it up or down.
 void PocketIns::Impl::emit_cycle(const RawCycle& raw, bool replayed) {
   GaitCycle c = make_cycle(raw, replayed);
+  if (pending_) finalize_pending(c.t_min_ns, &c);
+  pending_ = c;
+}
+
+void PocketIns::Impl::finalize_pending(std::optional<std::int64_t> end_ns, const GaitCycle* next) {
+  if (!pending_) return;
+  GaitCycle c = *pending_;
+  pending_.reset();
+  if (end_ns) {
+    if (auto r = vert_.rise_m(c.t_min_ns, *end_ns)) c.rise_m = *r;
+  }
+  const Activity by_pitch = c.activity;
+  apply_rise(c);
+  // A level cycle is the vertical velocity's reference: its mean vertical velocity is zero.
+  // Not the first after a flight, nor one the rise decided: if either was a stair cycle after
+  // all, the reference would carry the flight's velocity into the next ones.
+  const bool after_flight = prev_activity_ == Activity::stairs_up || prev_activity_ == Activity::stairs_down;
+  if (c.activity == Activity::walking && by_pitch == Activity::walking && !after_flight && next != nullptr && end_ns) {
+    vert_.level_cycle(c.t_min_ns, *end_ns);
+  }
+  prev_activity_ = c.activity;
+  route_cycle(c);
+}
+
+// Where the pitch pattern says less than the body, the thigh's own rise decides
+// (docs/pocket-ins.md gives the figures). A flight keeps its direction to its end: a cycle
+// right after a stair cycle that the pitch takes for the other direction, while the thigh
+// went on the flight's way, is the flight's last (the last step down ends on a floor, and
+// the swing onto it flexes the hip like a climb).
+void PocketIns::Impl::apply_rise(GaitCycle& c) {
+  if (!std::isfinite(c.rise_m)) return;
+  const double edge_m = kRiseEdgeRisers * o_.stairs.riser_m;
+  if (c.activity == Activity::stairs_up && prev_activity_ == Activity::stairs_down && c.rise_m < -edge_m) {
+    c.activity = Activity::stairs_down;
+    ++sum_.stairs_by_rise;
+  } else if (c.activity == Activity::stairs_down && prev_activity_ == Activity::stairs_up && c.rise_m > edge_m) {
+    c.activity = Activity::stairs_up;
+    ++sum_.stairs_by_rise;
+  }
+  // A descent's first cycle must go down: a thigh whose minimum is raised for another reason
+  // (the half swing from standing, a short step, a pocket that turned) while the body stayed
+  // level does not start one. (A bout's first cycle too: its rise counts from the rest.)
+  // Not so for ascents: their peak is this leg's own swing, and over a flight after a landing
+  // the reference may drift by more than the first cycle's rise (docs/pocket-ins.md).
+  const bool starts_flight = c.activity != prev_activity_;
+  const double start_m = kFlightStartRisers * o_.stairs.riser_m;
+  if (starts_flight && c.activity == Activity::stairs_down && c.rise_m > -start_m) {
+    c.activity = Activity::walking;
+    ++sum_.stairs_by_rise;
+  }
+}
+
+void PocketIns::Impl::route_cycle(const GaitCycle& c) {
   const bool stairs = c.activity == Activity::stairs_up || c.activity == Activity::stairs_down;
   if (!stairs) {
     release_held();
@@ -324,7 +392,9 @@ void PocketIns::Impl::release_held() {
 
 // A stop or a break ends the walking bout: a waiting stair look-alike is level walking,
 // the next flight must confirm itself again, and the levelling span starts afresh.
-void PocketIns::Impl::end_bout() {
+void PocketIns::Impl::end_bout(std::optional<std::int64_t> end_ns) {
+  finalize_pending(end_ns, nullptr);
+  prev_activity_ = Activity::unknown;
   release_held();
   last_published_stairs_ = false;
   att_.reset_span();
@@ -343,11 +413,7 @@ GaitCycle PocketIns::Impl::make_cycle(const RawCycle& raw, bool replayed) {
   c.amplitude_deg = raw.amplitude_deg();
   c.period_s = raw.period_s;
   c.activity = act_.classify_cycle(raw, standing_ref_);
-  // The rise over one gait period, peak to peak (a bout's first cycle has no period).
-  if (raw.period_s > 0.0) {
-    const std::int64_t t0 = raw.t_max_ns - static_cast<std::int64_t>(std::llround(raw.period_s * 1e9));
-    if (auto r = vert_.rise_m(t0, raw.t_max_ns)) c.rise_m = *r;
-  }
+  c.model = model_;  // the model in force when the cycle was seen (it may wait to be published)
   double heading = std::atan2(fwd_sum_.y(), fwd_sum_.x()) * kDegPerRad;
   fwd_sum_.setZero();
   if (!heading_offset_set_) {
@@ -368,7 +434,6 @@ GaitCycle PocketIns::Impl::make_cycle(const RawCycle& raw, bool replayed) {
 
 void PocketIns::Impl::publish(GaitCycle c) {
   c.index = sum_.cycles;
-  c.model = model_;
   dr_.apply(c);
   ++sum_.cycles;
   last_published_stairs_ = c.activity == Activity::stairs_up || c.activity == Activity::stairs_down;
@@ -377,11 +442,8 @@ void PocketIns::Impl::publish(GaitCycle c) {
   sum_.distance_m = dr_.distance_m();
   sum_.height_m = dr_.p_n().z();
   sum_.p_n = dr_.p_n();
-  set_activity(c.t_ns, c.activity);
-  // A level cycle is the vertical velocity's reference: its mean vertical velocity is zero.
-  if (c.activity == Activity::walking && c.period_s > 0.0) {
-    vert_.level_cycle(c.t_max_ns - static_cast<std::int64_t>(std::llround(c.period_s * 1e9)), c.t_max_ns);
-  }
+  // A cycle published at a stop (it waited for its rise) does not undo the posture.
+  if (!still_.still()) set_activity(c.t_ns, c.activity);
   events_.emplace_back(c);
 
   recent_.push_back(c);
@@ -487,7 +549,7 @@ void PocketIns::Impl::process_gait(std::int64_t t_ns, const Eigen::Quaterniond& 
         emit_cycle(*raw, replayed);
       }
     }
-    end_bout();
+    end_bout(t_ns);
     fwd_sum_.setZero();
     if (!gait_was_still_) gait_.reset();
     gait_was_still_ = true;
@@ -558,7 +620,7 @@ NavResult<void> PocketIns::Impl::push(const ImuSample& s) {
       ++sum_.breaks;
       events_.emplace_back(BreakEvent{s.t_ns, dt});
       if (auto run = still_.flush()) on_still_end(*run);
-      end_bout();
+      end_bout(std::nullopt);
       gait_.reset();
       vert_.reset();
       gait_was_still_ = false;
@@ -626,6 +688,7 @@ NavResult<void> PocketIns::Impl::push(const ImuSample& s) {
 void PocketIns::Impl::finish() {
   if (!mounted_ && mount_.settle() == MountingEstimator::Change::initial) on_mounting(last_ns_, MountingEstimator::Change::initial);
   if (auto run = still_.flush()) on_still_end(*run);
+  finalize_pending(last_ns_, nullptr);
   release_held();
 }
 

@@ -162,6 +162,7 @@ struct PocketInsSummary {
   int cycles_rejected = 0;      // swing too short/long, amplitude out of range
   int stair_cycles_up = 0;
   int stair_cycles_down = 0;
+  int stairs_by_rise = 0;       // cycles at a flight's ends whose activity the thigh's rise decided
   int stairs_unconfirmed = 0;   // stair look-alikes with no stair cycle beside them: taken as level
   int mag_accepted_s = 0;       // seconds of accepted magnetometer data (mag aid)
   double distance_m = 0.0;      // sum of stride_m
