@@ -332,6 +332,31 @@ void ErrorStateFilter<N>::restart_velocity(double sigma_v, double sigma_theta) {
 }
 
 template <int N>
+double ErrorStateFilter<N>::tilt_error(const Eigen::Vector3d& f_b) const {
+  const Eigen::Vector3d f_n = x_.q_nb * (f_b - b_a_);
+  return std::atan2(f_n.head<2>().norm(), f_n.z());
+}
+
+template <int N>
+double ErrorStateFilter<N>::relevel(const Eigen::Vector3d& f_b, double sigma_tilt) {
+  const Eigen::Vector3d f_n = (x_.q_nb * (f_b - b_a_)).normalized();
+  const Eigen::Vector3d axis = f_n.cross(Eigen::Vector3d::UnitZ());
+  const double angle = std::atan2(axis.norm(), f_n.z());
+  if (axis.norm() > 1e-12) {
+    x_.q_nb = (quat_from_rotvec(axis.normalized() * angle) * x_.q_nb).normalized();
+  }
+  // The horizontal attitude errors are now those of the level from gravity; their
+  // correlations with everything else are gone. The yaw error is kept.
+  for (int i = kTh; i < kTh + 2; ++i) {
+    p_.row(i).setZero();
+    p_.col(i).setZero();
+    p_(i, i) = sigma_tilt * sigma_tilt;
+  }
+  strapdown_.reset_history();
+  return angle;
+}
+
+template <int N>
 void ErrorStateFilter<N>::gyr_bias_update(const Eigen::Vector3d& u, double bias_along_u, double var) {
   if constexpr (kBiases) update_row<kBg>(u, bias_along_u - u.dot(b_g_), var);
 }

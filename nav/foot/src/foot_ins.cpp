@@ -47,6 +47,21 @@ constexpr double kBreakAttitudeSigma = 2.0 * kRadPerDeg;
 constexpr std::int64_t kStandingUpdateNs = 20'000'000;
 // A standing period gives the bias trend a measurement if it lasted this long [ns].
 constexpr std::int64_t kTrendMinNs = 500'000'000;
+// Gaps at least this long lose motion that the interpolation does not follow [ns].
+constexpr std::int64_t kMinLostNs = 20'000'000;
+// Smallest σ of the unknown acceleration over a gap in motion [m/s²].
+constexpr double kLostAccFloor = 2.0;
+// Stance-to-stance change of the field's direction: start, floor, and the weight of each
+// new pair in its running mean square.
+constexpr double kFieldSigmaInit = 10.0 * kRadPerDeg;
+constexpr double kFieldSigmaFloor = 1.0 * kRadPerDeg;
+constexpr double kFieldVarGain = 0.05;
+// After lost samples the first kRelevelS of the next stance give the tilt from gravity,
+// if it differs from the filter's by more than kRelevelMinRad and 3σ. The level of a
+// still foot is good to about a degree (accelerometer bias of ≈ 10 mg, a rolling foot).
+constexpr double kRelevelS = 0.05;
+constexpr double kRelevelMinRad = 2.0 * kRadPerDeg;
+constexpr double kRelevelTiltSigma = 1.0 * kRadPerDeg;
 // Floor of a trend measurement's σ (quantised or noise-free data) [rad/s]: 1e-4 °/s.
 constexpr double kTrendFloorRadps = 1e-4 * kRadPerDeg;
 
@@ -189,6 +204,7 @@ class Pipeline final : public FootIns::Impl {
     const int w = ZeroVelocityDetector::window_samples(options.detector, rate);
     const int m = std::max(1, static_cast<int>(std::lround(options.detector.min_stance_s * rate)));
     n_align_ = std::max(1, static_cast<int>(std::lround(options.alignment.still_s * rate)));
+    n_relevel_ = std::max(3, static_cast<int>(std::lround(kRelevelS * rate)));
     det_.emplace(options.detector, g_, w);
     gate_.emplace(options.detector.threshold, options.detector.exit_threshold, m);
     summary.nominal_rate_hz = rate;
@@ -263,8 +279,9 @@ class Pipeline final : public FootIns::Impl {
     if (p.interval == Interval::brk) {
       ++summary.breaks;
       if (auto r = flush_pipeline(); !r) return r;
+      // Every sample before the break is decided now: was the foot still at its end?
+      break_from_stance_ = aligned_ && prev_stance_;
       on_break();
-      p.flags |= kBreak;
     }
     queue_.push_back(std::move(p));
     if (auto t = det_->push(s.acc_mps2, s.gyr_radps)) gate_->push(*t);
@@ -294,7 +311,6 @@ class Pipeline final : public FootIns::Impl {
       return;
     }
     if (smoother_) smoother_->flush(events);
-    filter_.restart_velocity(kBreakVelocitySigma, kBreakAttitudeSigma);
     end_standing();
     prev_stance_ = false;
   }
@@ -413,6 +429,47 @@ class Pipeline final : public FootIns::Impl {
     trend_sum2_.setZero();
   }
 
+  // The field of the stance that just ended (in n, with the attitude of then) becomes the
+  // reference; consecutive stances with nothing lost between them measure how much the
+  // field's direction changes from one stance to the next (the building's disturbance).
+  void close_stance_field() {
+    if (stance_mag_n_ >= n_relevel_) {
+      const Eigen::Vector3d m = stance_mag_sum_ / stance_mag_n_;
+      if (have_field_ref_ && !loss_since_ref_ && field_ok(m) && field_ok(field_ref_) && same_field(m, field_ref_)) {
+        const double d = wrap_pi(std::atan2(m.y(), m.x()) - std::atan2(field_ref_.y(), field_ref_.x()));
+        // Robust running mean square (a step beyond 3σ counts as 3σ).
+        const double lim = 3.0 * std::sqrt(field_var_);
+        const double dc = std::clamp(d, -lim, lim);
+        field_var_ += kFieldVarGain * (dc * dc - field_var_);
+        field_var_ = std::max(field_var_, kFieldSigmaFloor * kFieldSigmaFloor);
+      }
+      field_ref_ = m;
+      have_field_ref_ = true;
+      loss_since_ref_ = false;
+    }
+    stance_mag_sum_.setZero();
+    stance_mag_n_ = 0;
+  }
+  [[nodiscard]] static bool field_ok(const Eigen::Vector3d& m) { return m.head<2>().norm() > 0.1 * m.norm(); }
+  // Magnitude within 5 % and inclination within 3°: the same undisturbed field, most likely.
+  [[nodiscard]] static bool same_field(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+    const double na = a.norm(), nb = b.norm();
+    if (!(na > 0.0) || !(nb > 0.0) || std::abs(na / nb - 1.0) > 0.05) return false;
+    const double dip_a = std::atan2(a.z(), a.head<2>().norm()), dip_b = std::atan2(b.z(), b.head<2>().norm());
+    return std::abs(dip_a - dip_b) < 3.0 * kRadPerDeg;
+  }
+  // After a loss: the field's horizontal direction now against before measures the yaw
+  // the loss cost, if the field looks the same (magnitude, inclination).
+  void magnetic_heading_after_loss(const Eigen::Vector3d& m) {
+    if (!field_ok(m) || !field_ok(field_ref_) || !same_field(m, field_ref_)) return;
+    const double innov = wrap_pi(std::atan2(field_ref_.y(), field_ref_.x()) - std::atan2(m.y(), m.x()));
+    const double var = field_var_;
+    const double s_var = filter_.covariance()(Filter::kTh + 2, Filter::kTh + 2) + var;
+    if (innov * innov > 9.0 * s_var) return;  // beyond 3σ: a disturbed field after all
+    filter_.yaw_update(innov, var);
+    ++summary.magnetic_headings;
+  }
+
   NavResult<void> process(const Pending& p, bool stance) {
     const ImuSample& s = p.s;
     if (!aligned_) {
@@ -425,10 +482,33 @@ class Pipeline final : public FootIns::Impl {
       if (still_.count() >= n_align_) return start_navigation(s);
       return {};
     }
+    std::uint32_t flags = p.flags;
+    // Lost samples while the foot may have moved: the rotation over them is unknown.
+    // (A gap shorter than kMinLostNs is bridged to second order by the interpolation.)
+    bool lost_motion = p.interval == Interval::gap && p.dt_ns >= kMinLostNs && !(stance && prev_stance_);
+    if (p.interval == Interval::brk) {
+      // A break between two stance samples shorter than the shortest swing of a stride
+      // (strides.min_swing_s: the tracker would merge the two stances anyway) lost no
+      // motion: the foot stood, and position, velocity and attitude hold exactly. Any
+      // other break lost motion: the velocity is unknown and the stride is not measured.
+      const bool still = break_from_stance_ && stance &&
+                         static_cast<double>(p.dt_ns) * 1e-9 < options.strides.min_swing_s;
+      if (still) {
+        flags |= kGap;
+        ++summary.still_breaks;
+        events.emplace_back(DataEvent{DataEvent::Kind::gap, s.t_ns, static_cast<double>(p.dt_ns) * 1e-9});
+      } else {
+        flags |= kBreak;
+        lost_motion = true;
+        filter_.restart_velocity(kBreakVelocitySigma, kBreakAttitudeSigma);
+        events.emplace_back(DataEvent{DataEvent::Kind::brk, s.t_ns, static_cast<double>(p.dt_ns) * 1e-9});
+      }
+    }
     if (p.interval == Interval::gap) events.emplace_back(DataEvent{DataEvent::Kind::gap, s.t_ns, static_cast<double>(p.dt_ns) * 1e-9});
-    if (p.interval == Interval::brk) events.emplace_back(DataEvent{DataEvent::Kind::brk, s.t_ns, static_cast<double>(p.dt_ns) * 1e-9});
 
     if (tracker_.pre(s.t_ns, stance, filter_.nav().p_n, events) && smoother_) smoother_->close(events);
+    const Eigen::Vector3d gyr_before_radps = last_gyr_radps_;  // the last sample before this interval
+    const Eigen::Vector3d acc_before_mps2 = last_acc_mps2_;
 
     // Coning and sculling corrections use the previous interval's increments; across a
     // bridged gap that interval is not adjacent, so they start afresh.
@@ -446,6 +526,68 @@ class Pipeline final : public FootIns::Impl {
     have_last_input_ = p.interval != Interval::brk;
     ++summary.samples_navigated;
 
+    if (lost_motion) {
+      // The foot may have turned while unseen, by about its rate about the vertical at
+      // the edges of the loss times its length (linear interpolation for a gap, none for
+      // a break: either way the error is of that size).
+      const Eigen::Matrix3d r_nb = filter_.nav().q_nb.toRotationMatrix();
+      const double wz0 = std::abs((r_nb * (gyr_before_radps - filter_.gyr_bias())).z());
+      const double wz1 = std::abs((r_nb * (s.gyr_radps - filter_.gyr_bias())).z());
+      const double lost_yaw = 0.5 * (wz0 + wz1) * static_cast<double>(p.dt_ns) * 1e-9;
+      filter_.add_yaw_variance(lost_yaw * lost_yaw);
+      if (p.interval == Interval::gap) {
+        // The acceleration over the gap is known only as well as it is large at its
+        // edges (a break restarts the velocity instead).
+        const Eigen::Vector3d up = Eigen::Vector3d::UnitZ() * g_;
+        const double a0 = (r_nb * (acc_before_mps2 - filter_.acc_bias()) - up).norm();
+        const double a1 = (r_nb * (s.acc_mps2 - filter_.acc_bias()) - up).norm();
+        filter_.add_lost_acceleration(std::max({a0, a1, kLostAccFloor}), static_cast<double>(p.dt_ns) * 1e-9);
+      }
+      // The field of the stance before the loss is the heading's reference.
+      close_stance_field();
+      mag_pending_ = have_field_ref_;
+      loss_since_ref_ = true;
+      mag_after_sum_.setZero();
+      mag_after_n_ = 0;
+      relevel_pending_ = true;
+      relevel_sum_.setZero();
+      relevel_n_ = 0;
+    }
+    if (stance && relevel_pending_) {
+      relevel_sum_ += s.acc_mps2;
+      if (++relevel_n_ >= n_relevel_) {
+        const Eigen::Vector3d f = relevel_sum_ / relevel_n_;
+        const auto& cov = filter_.covariance();
+        const double sigma_h = std::sqrt(std::max(0.0, cov(Filter::kTh, Filter::kTh) + cov(Filter::kTh + 1, Filter::kTh + 1)));
+        if (filter_.tilt_error(f) > std::max(kRelevelMinRad, 3.0 * sigma_h)) {
+          filter_.relevel(f, kRelevelTiltSigma);
+          ++summary.relevels;
+        }
+        relevel_pending_ = false;
+      }
+    } else if (!stance) {
+      relevel_sum_.setZero();
+      relevel_n_ = 0;
+    }
+    if (stance && !relevel_pending_ && s.mag_b) {
+      bool continue_after_mag = false;
+      Eigen::Vector3d m_n = filter_.nav().q_nb * *s.mag_b;
+      if (mag_pending_) {
+        mag_after_sum_ += m_n;
+        if (++mag_after_n_ >= n_relevel_) {
+          magnetic_heading_after_loss(mag_after_sum_ / mag_after_n_);
+          mag_pending_ = false;
+          // This stance's field from here on, with the corrected heading.
+          stance_mag_sum_.setZero();
+          stance_mag_n_ = 0;
+          continue_after_mag = true;
+        }
+      }
+      if (continue_after_mag) m_n = filter_.nav().q_nb * *s.mag_b;
+      stance_mag_sum_ += m_n;
+      ++stance_mag_n_;
+    }
+    if (!stance && prev_stance_) close_stance_field();
     if (stance) {
       ++summary.stance_samples;
       if (!prev_stance_) run_start_ns_ = s.t_ns;
@@ -492,7 +634,6 @@ class Pipeline final : public FootIns::Impl {
     }
     prev_stance_ = stance;
 
-    std::uint32_t flags = p.flags;
     if (!healthy()) {
       // Never seen; a safety net so that no NaN can come out: restart from the last
       // stance position with the initial uncertainty, and flag the stride invalid.
@@ -577,6 +718,22 @@ class Pipeline final : public FootIns::Impl {
   std::int64_t trend_n_ = 0;
   std::int64_t trend_t0_ns_ = 0;
   std::int64_t trend_t1_ns_ = 0;
+  // Tilt from gravity at the first stance after lost data.
+  // The magnetic field of stances (heading across lost samples).
+  Eigen::Vector3d stance_mag_sum_ = Eigen::Vector3d::Zero();
+  int stance_mag_n_ = 0;
+  Eigen::Vector3d field_ref_ = Eigen::Vector3d::Zero();
+  bool have_field_ref_ = false;
+  bool mag_pending_ = false;
+  bool loss_since_ref_ = false;
+  Eigen::Vector3d mag_after_sum_ = Eigen::Vector3d::Zero();
+  int mag_after_n_ = 0;
+  double field_var_ = kFieldSigmaInit * kFieldSigmaInit;
+  bool break_from_stance_ = false;  // the sample before the break in progress was in stance
+  bool relevel_pending_ = false;
+  Eigen::Vector3d relevel_sum_ = Eigen::Vector3d::Zero();
+  int relevel_n_ = 0;
+  int n_relevel_ = 3;
   int heading_axis_ = 0;
   bool heading_ok_ = false;
   double yaw_ref_ = 0.0;

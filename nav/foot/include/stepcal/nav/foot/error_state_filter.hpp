@@ -69,6 +69,33 @@ class ErrorStateFilter {
   bool heading_hold(int axis, double yaw_ref_rad);
   // After a break: velocity unknown (σ_v), attitude less certain (σ_θ added).
   void restart_velocity(double sigma_v, double sigma_theta);
+  // Tilt from gravity (the first still samples after lost data): rotates the attitude
+  // about the horizontal axis that takes the mean specific force `f_b` (bias-corrected
+  // here) to the vertical, by the smallest angle, and sets the horizontal attitude
+  // variance to sigma_tilt² (its correlations dropped); the yaw part is left as it was.
+  // Returns the tilt angle corrected [rad].
+  double relevel(const Eigen::Vector3d& f_b, double sigma_tilt);
+  // Lost rotation about the vertical (samples lost while the foot turned): adds var to
+  // the yaw variance.
+  void add_yaw_variance(double var_rad2) { p_(kTh + 2, kTh + 2) += var_rad2; }
+  // Samples lost for t_s while the foot moved: its mean acceleration over them is off
+  // the interpolated one by an unknown amount of σ sigma_a per axis, which makes the
+  // velocity (σ_a·t) and position (σ_a·t²/2) errors, fully correlated; a ZUPT after it
+  // then corrects velocity and position rather than the attitude.
+  void add_lost_acceleration(double sigma_a, double t_s) {
+    const double s2 = sigma_a * sigma_a;
+    for (int i = 0; i < 3; ++i) {
+      p_(kV + i, kV + i) += s2 * t_s * t_s;
+      p_(kP + i, kV + i) += 0.5 * s2 * t_s * t_s * t_s;
+      p_(kV + i, kP + i) += 0.5 * s2 * t_s * t_s * t_s;
+      p_(kP + i, kP + i) += 0.25 * s2 * t_s * t_s * t_s * t_s;
+    }
+  }
+  // A measurement of the yaw error δθ_z (rotation about the vertical, true minus
+  // estimate) with variance var_rad2.
+  void yaw_update(double innovation_rad, double var_rad2) { update_row<kTh>(Eigen::Vector3d::UnitZ(), innovation_rad, var_rad2); }
+  // The angle between the estimated vertical and the one `f_b` (bias-corrected) shows [rad].
+  [[nodiscard]] double tilt_error(const Eigen::Vector3d& f_b) const;
   // A known trend of the gyro bias [rad/s²] (a warming sensor), added to the bias
   // estimate at every predict() (15 states only). Default zero.
   void set_gyr_bias_drift(const Eigen::Vector3d& drift_radps2) { b_g_drift_ = drift_radps2; }
