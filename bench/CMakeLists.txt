@@ -50,3 +50,10 @@ if(TARGET stepcal_app_lib)
   target_include_directories(bench_paper PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(bench_paper PRIVATE stepcal_app_lib stepcal::sim fmt::fmt stepcal_options)
 endif()
+
+# Foot INS diagnostics on realistic walks (docs/foot-ins.md, "Lost samples"); not run by run.sh.
+if(TARGET stepcal_app_lib AND TARGET stepcal::sim)
+  add_executable(diag_foot diag_foot.cpp)
+  target_include_directories(diag_foot PRIVATE ${PROJECT_SOURCE_DIR}/tests/realistic)
+  target_link_libraries(diag_foot PRIVATE stepcal_app_lib stepcal::sim stepcal_options)
+endif()
