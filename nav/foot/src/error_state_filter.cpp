@@ -332,6 +332,19 @@ void ErrorStateFilter<N>::restart_velocity(double sigma_v, double sigma_theta) {
 }
 
 template <int N>
+double ErrorStateFilter<N>::yaw_update(double innovation_rad, double var_rad2) {
+  constexpr int i = kTh + 2;
+  const double k = p_(i, i) / (p_(i, i) + var_rad2);
+  x_.q_nb = (quat_from_rotvec(Eigen::Vector3d(0.0, 0.0, k * innovation_rad)) * x_.q_nb).normalized();
+  // (I − K H) P (I − K H)ᵀ + K R Kᵀ with K = k in the yaw row only.
+  const double d = (1.0 - k) * p_(i, i);
+  p_.row(i) *= 1.0 - k;
+  p_.col(i) *= 1.0 - k;
+  p_(i, i) = d;
+  return k;
+}
+
+template <int N>
 double ErrorStateFilter<N>::tilt_error(const Eigen::Vector3d& f_b) const {
   const Eigen::Vector3d f_n = x_.q_nb * (f_b - b_a_);
   return std::atan2(f_n.head<2>().norm(), f_n.z());

@@ -429,13 +429,20 @@ class Pipeline final : public FootIns::Impl {
     trend_sum2_.setZero();
   }
 
-  // The field of the stance that just ended (in n, with the attitude of then) becomes the
-  // reference; consecutive stances with nothing lost between them measure how much the
-  // field's direction changes from one stance to the next (the building's disturbance).
+  // The field of the stance that just ended (its mean in b, turned to n by the attitude
+  // at its last sample, when the ZUPTs have settled the tilt: a tilt error of 1° moves the
+  // field's horizontal direction by ≈ tan(inclination)·1°). After a loss it measures the
+  // yaw the loss cost against the stance before it; otherwise consecutive stances measure
+  // how much the field's direction changes from one stance to the next (the building's
+  // disturbance). Then it becomes the reference.
   void close_stance_field() {
     if (stance_mag_n_ >= n_relevel_) {
-      const Eigen::Vector3d m = stance_mag_sum_ / stance_mag_n_;
-      if (have_field_ref_ && !loss_since_ref_ && field_ok(m) && field_ok(field_ref_) && same_field(m, field_ref_)) {
+      Eigen::Vector3d m = stance_q_last_ * (stance_mag_sum_ / stance_mag_n_);
+      if (mag_pending_) {
+        const double turned = magnetic_heading_after_loss(m);
+        m = Eigen::AngleAxisd(turned, Eigen::Vector3d::UnitZ()) * m;
+        mag_pending_ = false;
+      } else if (have_field_ref_ && !loss_since_ref_ && field_ok(m) && field_ok(field_ref_) && same_field(m, field_ref_)) {
         const double d = wrap_pi(std::atan2(m.y(), m.x()) - std::atan2(field_ref_.y(), field_ref_.x()));
         // Robust running mean square (a step beyond 3σ counts as 3σ).
         const double lim = 3.0 * std::sqrt(field_var_);
@@ -460,14 +467,15 @@ class Pipeline final : public FootIns::Impl {
   }
   // After a loss: the field's horizontal direction now against before measures the yaw
   // the loss cost, if the field looks the same (magnitude, inclination).
-  void magnetic_heading_after_loss(const Eigen::Vector3d& m) {
-    if (!field_ok(m) || !field_ok(field_ref_) || !same_field(m, field_ref_)) return;
+  // Returns the yaw applied [rad].
+  double magnetic_heading_after_loss(const Eigen::Vector3d& m) {
+    if (!field_ok(m) || !field_ok(field_ref_) || !same_field(m, field_ref_)) return 0.0;
     const double innov = wrap_pi(std::atan2(field_ref_.y(), field_ref_.x()) - std::atan2(m.y(), m.x()));
     const double var = field_var_;
     const double s_var = filter_.covariance()(Filter::kTh + 2, Filter::kTh + 2) + var;
-    if (innov * innov > 9.0 * s_var) return;  // beyond 3σ: a disturbed field after all
-    filter_.yaw_update(innov, var);
+    if (innov * innov > 9.0 * s_var) return 0.0;  // beyond 3σ: a disturbed field after all
     ++summary.magnetic_headings;
+    return filter_.yaw_update(innov, var) * innov;
   }
 
   NavResult<void> process(const Pending& p, bool stance) {
@@ -547,8 +555,6 @@ class Pipeline final : public FootIns::Impl {
       close_stance_field();
       mag_pending_ = have_field_ref_;
       loss_since_ref_ = true;
-      mag_after_sum_.setZero();
-      mag_after_n_ = 0;
       relevel_pending_ = true;
       relevel_sum_.setZero();
       relevel_n_ = 0;
@@ -570,22 +576,9 @@ class Pipeline final : public FootIns::Impl {
       relevel_n_ = 0;
     }
     if (stance && !relevel_pending_ && s.mag_b) {
-      bool continue_after_mag = false;
-      Eigen::Vector3d m_n = filter_.nav().q_nb * *s.mag_b;
-      if (mag_pending_) {
-        mag_after_sum_ += m_n;
-        if (++mag_after_n_ >= n_relevel_) {
-          magnetic_heading_after_loss(mag_after_sum_ / mag_after_n_);
-          mag_pending_ = false;
-          // This stance's field from here on, with the corrected heading.
-          stance_mag_sum_.setZero();
-          stance_mag_n_ = 0;
-          continue_after_mag = true;
-        }
-      }
-      if (continue_after_mag) m_n = filter_.nav().q_nb * *s.mag_b;
-      stance_mag_sum_ += m_n;
+      stance_mag_sum_ += *s.mag_b;
       ++stance_mag_n_;
+      stance_q_last_ = filter_.nav().q_nb;
     }
     if (!stance && prev_stance_) close_stance_field();
     if (stance) {
@@ -726,8 +719,7 @@ class Pipeline final : public FootIns::Impl {
   bool have_field_ref_ = false;
   bool mag_pending_ = false;
   bool loss_since_ref_ = false;
-  Eigen::Vector3d mag_after_sum_ = Eigen::Vector3d::Zero();
-  int mag_after_n_ = 0;
+  Eigen::Quaterniond stance_q_last_ = Eigen::Quaterniond::Identity();
   double field_var_ = kFieldSigmaInit * kFieldSigmaInit;
   bool break_from_stance_ = false;  // the sample before the break in progress was in stance
   bool relevel_pending_ = false;

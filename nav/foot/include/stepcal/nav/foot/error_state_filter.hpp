@@ -92,8 +92,11 @@ class ErrorStateFilter {
     }
   }
   // A measurement of the yaw error δθ_z (rotation about the vertical, true minus
-  // estimate) with variance var_rad2.
-  void yaw_update(double innovation_rad, double var_rad2) { update_row<kTh>(Eigen::Vector3d::UnitZ(), innovation_rad, var_rad2); }
+  // estimate) with variance var_rad2 that corrects the yaw alone: the error it measures
+  // was made by rotation lost just now, not by the path walked, so position, velocity
+  // and the other states keep their estimates (their correlation with the yaw shrinks as
+  // the yaw variance does). Returns the gain.
+  double yaw_update(double innovation_rad, double var_rad2);
   // The angle between the estimated vertical and the one `f_b` (bias-corrected) shows [rad].
   [[nodiscard]] double tilt_error(const Eigen::Vector3d& f_b) const;
   // A known trend of the gyro bias [rad/s²] (a warming sensor), added to the bias
