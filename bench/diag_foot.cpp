@@ -69,7 +69,7 @@ int gen(int argc, char** argv) {
   (void)src.read([&](const nav::ImuSample& s) {
     Rec r{};
     r.t_ns = s.t_ns;
-    r.walk_ns = test::walk_time_ns(s.t_ns, rec->foot_clock_offset_ns, rec->foot_clock_drift_ppm);
+    r.walk_ns = app::walk_time_ns(s.t_ns, rec->foot_clock_offset_ns, rec->foot_clock_drift_ppm);
     for (int i = 0; i < 3; ++i) {
       r.acc[i] = s.acc_mps2[i];
       r.gyr[i] = s.gyr_radps[i];
