@@ -62,6 +62,7 @@ tl::expected<UserCalibration, std::string> calibrate_user(const ExperimentPlan& 
   if (!rec) return tl::unexpected(rec.error());
   c.duration_s = rec->duration_s;
   c.truth_fit = sim::fit_strides(rec->strides);
+  c.straight_fit = sim::fit_strides(sim::straight_strides(rec->strides), "straight");
   app::AnalysisOptions o;
   o.modes = {cal::Mode::full};
   auto run = analyse(*rec, o);

@@ -52,6 +52,7 @@ struct UserCalibration {
   std::uint64_t seed = 0;
   double duration_s = 0.0;
   sim::StrideFit truth_fit;  // the calibration walk's own line of true length on true Δθ
+  sim::StrideFit straight_fit;  // the same over its straight strides (sim::straight_strides), what a calibration keeps
   nav::calibration::CalibrationResult result;  // full mode on the calibration walk
   bool trustworthy = false;
   WalkDetection detection;

@@ -135,12 +135,13 @@ void slopes(std::string& md, const Results& r) {
 void calibration_error(std::string& md, const Results& r) {
   for (const auto& p : r.profiles) {
     if (p.profile == "ideal") continue;
-    Range slope_err, factor, r2_cal, r2_truth;
+    Range slope_err, straight_err, factor, r2_cal, r2_truth;
     int trusted = 0;
     for (const auto& c : p.calibrations) {
       if (!c.trustworthy) continue;
       ++trusted;
       slope_err.add(percent(c.result.model.slope_m_per_deg, c.truth_fit.slope_m_per_deg));
+      straight_err.add(percent(c.result.model.slope_m_per_deg, c.straight_fit.slope_m_per_deg));
       factor.add(c.detection.amplitude_line.slope_factor());
       r2_cal.add(c.result.quality.r2);
       r2_truth.add(c.truth_fit.r2);
@@ -154,11 +155,12 @@ void calibration_error(std::string& md, const Results& r) {
       effect.lo = 100.0 * (factor.lo - 1.0);
       effect.hi = 100.0 * (factor.hi - 1.0);
       md += fmt::format(
-          " Trusted slopes are {} % off the truth fit. The calibrator regresses the foot INS's stride lengths (level "
+          " Trusted slopes are {} % off the truth fit over all model-valid strides and {} % off the fit over the "
+          "straight strides, the ones a calibration keeps. The calibrator regresses the foot INS's stride lengths (level "
           "strides {:+.1f} ± {:.1f} cm off the true ones, all walks of the profile) on the pocket INS's Δθ ({:+.2f} ± "
           "{:.2f}° off the true Δθ); the gain and scatter of that Δθ give a slope factor of {} (Table 2), i.e. they "
           "would account for {} % of the slope.",
-          span(slope_err, "{:+.1f}"), 100.0 * d.foot_length_m.mean(), 100.0 * d.foot_length_m.sd(),
+          span(slope_err, "{:+.1f}"), span(straight_err, "{:+.1f}"), 100.0 * d.foot_length_m.mean(), 100.0 * d.foot_length_m.sd(),
           d.amplitude_deg.mean(), d.amplitude_deg.sd(), span(factor, "{:.3f}"), span(effect, "{:+.1f}"));
       if (effect.lo < slope_err.lo) {
         // The dilution over all paired strides overshoots what the fit shows.

@@ -156,12 +156,13 @@ void table3(std::string& md, const Results& r) {
 void table2(std::string& md, const Results& r) {
   md += "### Table 2: full calibration per user against the walk's own truth\n\n";
   md += "| profile | user | paper a [m/deg] / b [m] | truth fit, calibration walk: a / b (R²) | full calibration: a / b "
-        "(R², strides) | error against the truth fit: a / b | pocket Δθ on true Δθ: gain, slope factor | trusted | "
-        "truth fit, building walks: a / b |\n"
-        "|---|---:|---:|---:|---:|---:|---:|---|---:|\n";
+        "(R², strides) | error against the truth fit: a / b | truth fit, straight strides: a / b (strides) | error "
+        "against it: a / b | pocket Δθ on true Δθ: gain, slope factor | trusted | truth fit, building walks: a / b |\n"
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|\n";
   for (const auto& p : r.profiles) {
     for (const auto& c : p.calibrations) {
       const auto& t = c.truth_fit;
+      const auto& st = c.straight_fit;
       const auto& m = c.result.model;
       const auto& q = c.result.quality;
       const auto& paper = paper::kTable2[c.user - 1];
@@ -169,10 +170,12 @@ void table2(std::string& md, const Results& r) {
       const double bb = user_walk_mean(p, c.user, [](const BuildingWalk& w) { return w.truth_fit.offset_m; });
       md += fmt::format(
           "| {} | {} | {:.4f} / {:+.2f} | {:.4f} / {:+.3f} ({:.2f}) | {:.4f} / {:+.3f} ({:.2f}, {}) | {:+.1f} % / "
-          "{:+.1f} cm | {:.3f}, {:.3f} | {} | {:.4f} / {:+.3f} |\n",
+          "{:+.1f} cm | {:.4f} / {:+.3f} ({}) | {:+.1f} % / {:+.1f} cm | {:.3f}, {:.3f} | {} | {:.4f} / {:+.3f} |\n",
           p.profile, c.user, paper.slope_m_per_deg, paper.offset_m, t.slope_m_per_deg, t.offset_m, t.r2,
           m.slope_m_per_deg, m.offset_m, q.r2, q.n, percent(m.slope_m_per_deg, t.slope_m_per_deg),
-          100.0 * (m.offset_m - t.offset_m), c.detection.amplitude_line.gain(),
+          100.0 * (m.offset_m - t.offset_m), st.slope_m_per_deg, st.offset_m, st.n,
+          percent(m.slope_m_per_deg, st.slope_m_per_deg), 100.0 * (m.offset_m - st.offset_m),
+          c.detection.amplitude_line.gain(),
           c.detection.amplitude_line.slope_factor(), c.trustworthy ? "yes" : "no", ba, bb);
     }
   }
@@ -191,7 +194,10 @@ void table2(std::string& md, const Results& r) {
     }
   }
   md += "\n\nTruth fit: least squares of true stride length on true Δθ over the walk's model-valid strides (level, not "
-        "the first or last of a bout); building walks: the mean of the two walks' fits. On ideal walks it is the "
+        "the first or last of a bout); straight strides: only the level strides that do not turn and have "
+        "level strides on both sides (sim::straight_strides: what a calibration keeps; the strides round the turns "
+        "and into stops slow down and bend the line; tests/realistic asserts the full calibration within 5 % of this "
+        "one); building walks: the mean of the two walks' fits. On ideal walks it is the "
         "user's Table 2 line up to the white stride noise (σ 3 cm). Gain: the least-squares slope of the pocket INS's Δθ "
         "on the true Δθ over the calibration walk's paired level strides; slope factor: what that gain and the scatter "
         "about it do to a line fitted on the measured Δθ (g·var(Δθ)/(g²·var(Δθ) + var(e)); 1 = no bias).\n\n";
