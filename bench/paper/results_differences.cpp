@@ -273,17 +273,17 @@ void heading_and_height(std::string& md, const Results& r) {
   if (const PaperRun* ideal = r.budget_reference("ideal")) {
     for (const auto& b : r.budget) {
       if (b.effect.label != "chain thigh") continue;
-      md += fmt::format(" The ideal walker has the largest e_h of the budget ({:.3f} m/m); the chain thigh alone "
-                        "lowers it to {:.3f} m/m with about the same stair detection ({:.1f} % against {:.1f} % in the "
-                        "right direction), so the difference lies in the height of the cycles found, which we have "
-                        "not traced.",
+      md += fmt::format(" The ideal walker's e_h is {:.3f} m/m; with the chain thigh alone it is {:.3f} m/m, its stair "
+                        "strides {:.1f} % in the right direction against ideal's {:.1f} %: the leg chain changes "
+                        "how a flight's first and last strides look (docs/pocket-ins.md).",
                         ideal->e_h.at(cal::Mode::full).mean, b.run.e_h.at(cal::Mode::full).mean,
                         b.run.detection.stairs_right_pct(), ideal->detection.stairs_right_pct());
     }
   }
-  md += " The pocket INS climbs a fixed riser (0.175 m) per stair cycle found; a missed or mislabelled stair stride "
-        "costs a riser or two. The paper's e_h says its stair detection failed far more often than ours does on "
-        "ideal and typical.\n";
+  md += " Per stair cycle found the pocket INS climbs two risers: the options' (universal, manual: no foot sensor) "
+        "or the foot INS's measured ones (offset, full, hybrid: `stairs_from_foot`), hence the two e_h values per "
+        "profile; a missed or mislabelled stair stride costs a riser or two. The paper's e_h says its stair detection "
+        "failed far more often than ours does on ideal and typical.\n";
 }
 
 // A profile whose walks the INS can no longer follow: say what broke, from the detection.
