@@ -85,7 +85,7 @@ class PocketIns::Impl {
   ActivityClassifier act_;
   DeadReckoning dr_;
   LookbackBuffer lookback_;
-  VerticalMotion vert_;  // the thigh's rise per cycle (measured, not yet used to classify)
+  VerticalMotion vert_;  // the thigh's rise per cycle (apply_rise)
   StepModel model_;
   std::vector<PocketEvent> events_;
   PocketInsSummary sum_;

@@ -57,9 +57,9 @@ struct GaitCycle {
   StepModel model;              // the model in force
   double stride_m = 0.0;        // horizontal advance (model on level ground, treads on stairs)
   double height_change_m = 0.0; // ± steps_per_cycle · riser on stairs, else 0
-  // What the thigh rose over the gait period that ends at this cycle's peak [m], from its
-  // accelerometer (VerticalMotion); NaN when not measured (a bout's first cycle, no
-  // reference yet). Measured and reported; the activity does not use it yet (docs/pocket-ins.md).
+  // What the thigh rose from this cycle's minimum (toe off) to the next cycle's [m], from
+  // its accelerometer (VerticalMotion); NaN when not measured (after a break, or the span
+  // left the history). It decides the activity at a flight's ends (docs/pocket-ins.md).
   double rise_m = std::numeric_limits<double>::quiet_NaN();
   Eigen::Vector3d p_n = Eigen::Vector3d::Zero();  // position after this cycle
   std::uint32_t flags = 0;      // CycleFlag bits

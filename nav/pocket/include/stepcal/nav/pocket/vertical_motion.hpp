@@ -11,8 +11,8 @@
 // known at rest (zero), and a level cycle's mean vertical velocity is zero as well: the
 // last level cycles (or the rest) give the reference (what the accelerometer's bias and
 // the attitude's tilt error have added to the integral) that the cycle's velocity is
-// measured against. A cycle's rise is then the integral of the referenced velocity between
-// two flexion peaks, one gait period.
+// measured against. A cycle's rise is then the integral of the referenced velocity over
+// one gait period (PocketIns takes it from the cycle's toe off to the next).
 
 #include <cstdint>
 #include <deque>
