@@ -2,9 +2,12 @@
 // INS and the foot INS found against the walk's true strides, and their heading error
 // e_ψ against the sensors' true attitude (tests/realistic/realistic_walks.hpp and
 // realistic_heading.hpp, the same seeds as the tests).
-//   bench_realistic [profile=typical] [routes=corridor,calibration,building] [--detail]
+//   bench_realistic [profile=typical] [routes=corridor,calibration,building] [--detail] [--hybrid]
 // --detail lists every missed stride, every stride given the wrong class, e_ψ at every
-// ground-truth point and its change across every standing period.
+// ground-truth point and its change across every standing period, and the thigh's rise.
+// --hybrid runs hybrid with the user's slope (the straight-strides truth fit of the user's
+// typical calibration walk, what a good stored calibration holds) and prints the walk's
+// distance against the truth.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -14,6 +17,7 @@
 
 #include "realistic_heading.hpp"
 #include "realistic_walks.hpp"
+#include "stepcal/sim/truth_fit.hpp"
 
 using namespace stepcal;
 
@@ -128,10 +132,13 @@ int main(int argc, char** argv) {
   std::string profile = "typical";
   std::string routes = "corridor,calibration,building";
   bool show = false;
+  bool hybrid = false;
   int positional = 0;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--detail") == 0) {
       show = true;
+    } else if (std::strcmp(argv[i], "--hybrid") == 0) {
+      hybrid = true;
     } else if (positional++ == 0) {
       profile = argv[i];
     } else {
@@ -147,8 +154,29 @@ int main(int argc, char** argv) {
   }
   for (const std::string& route : list) {
     for (int user = 1; user <= 4; ++user) {
-      const auto r = test::run_realistic(route, user, profile, test::realistic_seed(route, user));
+      app::AnalysisOptions o;
+      if (hybrid) {
+        const auto realism = sim::realism_profile("typical");
+        if (!realism) {
+          std::fprintf(stderr, "bench_realistic: %s\n", realism.error().message.c_str());
+          return 1;
+        }
+        const auto cal_walk =
+            app::simulate_recording("calibration", user, test::realistic_seed("calibration", user), *realism);
+        if (!cal_walk) {
+          std::fprintf(stderr, "bench_realistic: %s\n", cal_walk.error().c_str());
+          return 1;
+        }
+        o.modes = {nav::calibration::Mode::hybrid};
+        o.slope_m_per_deg = sim::fit_strides(sim::straight_strides(cal_walk->strides), "straight").slope_m_per_deg;
+      }
+      const auto r = test::run_realistic(route, user, profile, test::realistic_seed(route, user), o);
       const double d = r.run.foot_distance_m.value_or(0.0);
+      if (hybrid && !r.run.modes.empty() && r.run.modes.front().run) {
+        const double dh = r.run.modes.front().run->track.distance_m();
+        std::printf("%s user %d %-11s hybrid (a = %.4f m/deg): %.2f of %.2f m (%+.2f %%)\n", profile.c_str(), user,
+                    route.c_str(), *o.slope_m_per_deg, dh, r.rec.true_distance_m, 100.0 * (dh / r.rec.true_distance_m - 1.0));
+      }
       std::printf("%s user %d %-11s pocket: %s\n", profile.c_str(), user, route.c_str(), r.pocket_match.summary().c_str());
       std::printf("%s user %d %-11s foot:   %s; %.2f of %.2f m (%+.2f %%)\n", profile.c_str(), user, route.c_str(),
                   r.foot_match.summary().c_str(), d, r.rec.true_distance_m, 100.0 * (d / r.rec.true_distance_m - 1.0));
