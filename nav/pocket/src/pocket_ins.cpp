@@ -144,7 +144,7 @@ class PocketIns::Impl {
   void publish(GaitCycle c);
   void release_held();
   void end_bout(std::optional<std::int64_t> end_ns);
-  void finalize_pending(std::optional<std::int64_t> end_ns, const GaitCycle* next);
+  void finalize_pending(std::optional<std::int64_t> end_ns, bool next_follows);
   void route_cycle(const GaitCycle& c);
   void apply_rise(GaitCycle& c);
   void rebuild_frame(const Eigen::Vector3d& reference_up_b);
@@ -275,7 +275,7 @@ void PocketIns::Impl::on_mounting(std::int64_t t_ns, MountingEstimator::Change c
     }
     return;
   }
-  finalize_pending(std::nullopt, nullptr);
+  finalize_pending(std::nullopt, false);
   release_held();
   ev.reason = MountingEvent::Reason::shifted;
   ev.change_deg = mount_.last_shift_deg();
@@ -309,11 +309,12 @@ void PocketIns::Impl::on_mounting(std::int64_t t_ns, MountingEstimator::Change c
 // foot lands and the body follows it up or down.
 void PocketIns::Impl::emit_cycle(const RawCycle& raw, bool replayed) {
   GaitCycle c = make_cycle(raw, replayed);
-  if (pending_) finalize_pending(c.t_min_ns, &c);
+  if (pending_) finalize_pending(c.t_min_ns, true);
   pending_ = c;
 }
 
-void PocketIns::Impl::finalize_pending(std::optional<std::int64_t> end_ns, const GaitCycle* next) {
+// next_follows: end_ns is the next cycle's minimum (a whole gait period), not a stop.
+void PocketIns::Impl::finalize_pending(std::optional<std::int64_t> end_ns, bool next_follows) {
   if (!pending_) return;
   GaitCycle c = *pending_;
   pending_.reset();
@@ -326,7 +327,7 @@ void PocketIns::Impl::finalize_pending(std::optional<std::int64_t> end_ns, const
   // Not the first after a flight, nor one the rise decided: if either was a stair cycle after
   // all, the reference would carry the flight's velocity into the next ones.
   const bool after_flight = prev_activity_ == Activity::stairs_up || prev_activity_ == Activity::stairs_down;
-  if (c.activity == Activity::walking && by_pitch == Activity::walking && !after_flight && next != nullptr && end_ns) {
+  if (c.activity == Activity::walking && by_pitch == Activity::walking && !after_flight && next_follows && end_ns) {
     vert_.level_cycle(c.t_min_ns, *end_ns);
   }
   prev_activity_ = c.activity;
@@ -393,7 +394,7 @@ void PocketIns::Impl::release_held() {
 // A stop or a break ends the walking bout: a waiting stair look-alike is level walking,
 // the next flight must confirm itself again, and the levelling span starts afresh.
 void PocketIns::Impl::end_bout(std::optional<std::int64_t> end_ns) {
-  finalize_pending(end_ns, nullptr);
+  finalize_pending(end_ns, false);
   prev_activity_ = Activity::unknown;
   release_held();
   last_published_stairs_ = false;
@@ -688,7 +689,7 @@ NavResult<void> PocketIns::Impl::push(const ImuSample& s) {
 void PocketIns::Impl::finish() {
   if (!mounted_ && mount_.settle() == MountingEstimator::Change::initial) on_mounting(last_ns_, MountingEstimator::Change::initial);
   if (auto run = still_.flush()) on_still_end(*run);
-  finalize_pending(last_ns_, nullptr);
+  finalize_pending(last_ns_, false);
   release_held();
 }
 

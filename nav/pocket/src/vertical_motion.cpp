@@ -1,5 +1,6 @@
 #include "stepcal/nav/pocket/vertical_motion.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <limits>
@@ -7,11 +8,10 @@
 namespace stepcal::nav::pocket {
 
 namespace {
-// Anchors kept, and how many of the newest make the reference. A constant of the last two:
-// a line fitted to a few noisy cycle means and extrapolated over a flight of stairs drifted
-// by more than a riser on the realistic building walks.
-constexpr std::size_t kReferenceAnchors = 10;
-constexpr int kReferenceMean = 2;
+// The reference is the mean of the newest kReferenceMean anchors: a constant (a line fitted
+// to a few noisy cycle means and extrapolated over a flight of stairs drifted by more than
+// a riser on the realistic building walks).
+constexpr std::size_t kReferenceMean = 2;
 constexpr double kUnknownMps = std::numeric_limits<double>::quiet_NaN();
 }  // namespace
 
@@ -26,9 +26,7 @@ void VerticalMotion::push(std::int64_t t_ns, double a_up_mps2, bool still) {
   if (still) {
     // At rest the velocity is zero: the integral starts again, and the rest is the anchor.
     v_ = 0.0;
-    if (!was_still_) anchors_.clear();
-    if (anchors_.empty()) anchors_.push_back({t_ns, 0.0});
-    anchors_.back().t_ns = t_ns;
+    if (!was_still_) anchors_mps_.assign(1, 0.0);
   }
   was_still_ = still;
   hist_.push_back({t_ns, v_});
@@ -36,7 +34,7 @@ void VerticalMotion::push(std::int64_t t_ns, double a_up_mps2, bool still) {
 }
 
 void VerticalMotion::reset() {
-  anchors_.clear();
+  anchors_mps_.clear();
   hist_.clear();
   v_ = 0.0;
   have_last_ = false;
@@ -47,26 +45,26 @@ std::optional<double> VerticalMotion::raw_integral(std::int64_t t0_ns, std::int6
   if (hist_.empty() || t1_ns <= t0_ns || hist_.front().t_ns > t0_ns || hist_.back().t_ns < t1_ns) return std::nullopt;
   double sum = 0.0;
   const Sample* prev = nullptr;
-  for (const Sample& s : hist_) {
-    if (s.t_ns < t0_ns) continue;
-    if (s.t_ns > t1_ns) break;
-    if (prev != nullptr) sum += 0.5 * (s.v_mps + prev->v_mps) * 1e-9 * static_cast<double>(s.t_ns - prev->t_ns);
-    prev = &s;
+  // The history is in time order: start at t0 rather than at its oldest sample.
+  auto it = std::lower_bound(hist_.begin(), hist_.end(), t0_ns,
+                             [](const Sample& s, std::int64_t t) { return s.t_ns < t; });
+  for (; it != hist_.end() && it->t_ns <= t1_ns; ++it) {
+    if (prev != nullptr) sum += 0.5 * (it->v_mps + prev->v_mps) * 1e-9 * static_cast<double>(it->t_ns - prev->t_ns);
+    prev = &*it;
   }
   if (mean_v != nullptr) *mean_v = sum / (1e-9 * static_cast<double>(t1_ns - t0_ns));
   return sum;
 }
 
 double VerticalMotion::reference_mps() const {
-  if (anchors_.empty()) return kUnknownMps;
+  if (anchors_mps_.empty()) return kUnknownMps;
   double sum = 0.0;
-  int n = 0;
-  for (auto it = anchors_.rbegin(); it != anchors_.rend() && n < kReferenceMean; ++it, ++n) sum += it->v_mps;
-  return sum / n;
+  for (const double v : anchors_mps_) sum += v;
+  return sum / static_cast<double>(anchors_mps_.size());
 }
 
 std::optional<double> VerticalMotion::rise_m(std::int64_t t0_ns, std::int64_t t1_ns) const {
-  if (anchors_.empty()) return std::nullopt;
+  if (anchors_mps_.empty()) return std::nullopt;
   const auto raw = raw_integral(t0_ns, t1_ns, nullptr);
   if (!raw) return std::nullopt;
   return *raw - reference_mps() * 1e-9 * static_cast<double>(t1_ns - t0_ns);
@@ -75,8 +73,8 @@ std::optional<double> VerticalMotion::rise_m(std::int64_t t0_ns, std::int64_t t1
 void VerticalMotion::level_cycle(std::int64_t t0_ns, std::int64_t t1_ns) {
   double mean_v = 0.0;
   if (!raw_integral(t0_ns, t1_ns, &mean_v)) return;
-  anchors_.push_back({t0_ns + (t1_ns - t0_ns) / 2, mean_v});
-  while (anchors_.size() > kReferenceAnchors) anchors_.pop_front();
+  anchors_mps_.push_back(mean_v);
+  while (anchors_mps_.size() > kReferenceMean) anchors_mps_.pop_front();
 }
 
 }  // namespace stepcal::nav::pocket

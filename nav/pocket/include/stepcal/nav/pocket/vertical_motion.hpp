@@ -40,16 +40,14 @@ class VerticalMotion {
     std::int64_t t_ns;
     double v_mps;  // raw integral since the last rest
   };
-  struct Anchor {
-    std::int64_t t_ns;
-    double v_mps;  // the raw velocity that is truly zero mean at t_ns
-  };
   [[nodiscard]] double reference_mps() const;
   [[nodiscard]] std::optional<double> raw_integral(std::int64_t t0_ns, std::int64_t t1_ns, double* mean_v) const;
 
   std::int64_t window_ns_;
   std::deque<Sample> hist_;
-  std::deque<Anchor> anchors_;  // rest and level cycles since the last rest, newest last
+  // The raw velocity that was truly zero mean: the rest, then the last level cycles'
+  // means (at most kReferenceMean, newest last).
+  std::deque<double> anchors_mps_;
   double v_ = 0.0;
   double a_prev_ = 0.0;
   std::int64_t last_ns_ = 0;
