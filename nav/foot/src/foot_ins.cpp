@@ -442,7 +442,7 @@ class Pipeline final : public FootIns::Impl {
         const double turned = magnetic_heading_after_loss(m);
         m = Eigen::AngleAxisd(turned, Eigen::Vector3d::UnitZ()) * m;
         mag_pending_ = false;
-      } else if (have_field_ref_ && !loss_since_ref_ && field_ok(m) && field_ok(field_ref_) && same_field(m, field_ref_)) {
+      } else if (have_field_ref_ && !loss_since_ref_ && comparable_to_ref(m)) {
         const double d = wrap_pi(std::atan2(m.y(), m.x()) - std::atan2(field_ref_.y(), field_ref_.x()));
         // Robust running mean square (a step beyond 3σ counts as 3σ).
         const double lim = 3.0 * std::sqrt(field_var_);
@@ -465,11 +465,15 @@ class Pipeline final : public FootIns::Impl {
     const double dip_a = std::atan2(a.z(), a.head<2>().norm()), dip_b = std::atan2(b.z(), b.head<2>().norm());
     return std::abs(dip_a - dip_b) < 3.0 * kRadPerDeg;
   }
+  // Both fields have a horizontal part to compare and look like the same field.
+  [[nodiscard]] bool comparable_to_ref(const Eigen::Vector3d& m) const {
+    return field_ok(m) && field_ok(field_ref_) && same_field(m, field_ref_);
+  }
   // After a loss: the field's horizontal direction now against before measures the yaw
   // the loss cost, if the field looks the same (magnitude, inclination).
   // Returns the yaw applied [rad].
   double magnetic_heading_after_loss(const Eigen::Vector3d& m) {
-    if (!field_ok(m) || !field_ok(field_ref_) || !same_field(m, field_ref_)) return 0.0;
+    if (!comparable_to_ref(m)) return 0.0;
     const double innov = wrap_pi(std::atan2(field_ref_.y(), field_ref_.x()) - std::atan2(m.y(), m.x()));
     const double var = field_var_;
     const double s_var = filter_.covariance()(Filter::kTh + 2, Filter::kTh + 2) + var;
@@ -711,7 +715,6 @@ class Pipeline final : public FootIns::Impl {
   std::int64_t trend_n_ = 0;
   std::int64_t trend_t0_ns_ = 0;
   std::int64_t trend_t1_ns_ = 0;
-  // Tilt from gravity at the first stance after lost data.
   // The magnetic field of stances (heading across lost samples).
   Eigen::Vector3d stance_mag_sum_ = Eigen::Vector3d::Zero();
   int stance_mag_n_ = 0;
@@ -722,6 +725,7 @@ class Pipeline final : public FootIns::Impl {
   Eigen::Quaterniond stance_q_last_ = Eigen::Quaterniond::Identity();
   double field_var_ = kFieldSigmaInit * kFieldSigmaInit;
   bool break_from_stance_ = false;  // the sample before the break in progress was in stance
+  // Tilt from gravity at the first stance after lost data.
   bool relevel_pending_ = false;
   Eigen::Vector3d relevel_sum_ = Eigen::Vector3d::Zero();
   int relevel_n_ = 0;

@@ -111,8 +111,8 @@ struct FootInsSummary {
   int invalid_strides = 0;
   int standing_pivots = 0;  // standing interrupted by the foot turning on the floor (20 ms updates)
   int still_breaks = 0;  // breaks between stance samples, shorter than a swing: bridged as gaps
-  int relevels = 0;
-  int magnetic_headings = 0;  // yaw updates from the field across lost samples  // tilts reset from gravity at the first stance after lost samples
+  int relevels = 0;           // tilts reset from gravity at the first stance after lost samples
+  int magnetic_headings = 0;  // yaw updates from the field across lost samples
   double distance_m = 0.0;  // sum of the valid strides' lengths and the bridged estimates
   double bridged_m = 0.0;   // ...of which estimated across breaks (Stride::bridged_length_m)
   Eigen::Vector3d start_p_n = Eigen::Vector3d::Zero();  // origin
