@@ -9,6 +9,7 @@
 // typical calibration walk, what a good stored calibration holds) and prints the walk's
 // distance against the truth.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -152,23 +153,31 @@ int main(int argc, char** argv) {
     list.push_back(routes.substr(at, comma == std::string::npos ? std::string::npos : comma - at));
     at = comma == std::string::npos ? routes.size() + 1 : comma + 1;
   }
+  // --hybrid: each user's slope, from the user's typical calibration walk (once per user).
+  std::array<double, 5> user_slope{};
+  if (hybrid) {
+    const auto realism = sim::realism_profile("typical");
+    if (!realism) {
+      std::fprintf(stderr, "bench_realistic: %s\n", realism.error().message.c_str());
+      return 1;
+    }
+    for (int user = 1; user <= 4; ++user) {
+      const auto cal_walk =
+          app::simulate_recording("calibration", user, test::realistic_seed("calibration", user), *realism);
+      if (!cal_walk) {
+        std::fprintf(stderr, "bench_realistic: %s\n", cal_walk.error().c_str());
+        return 1;
+      }
+      user_slope[static_cast<std::size_t>(user)] =
+          sim::fit_strides(sim::straight_strides(cal_walk->strides), "straight").slope_m_per_deg;
+    }
+  }
   for (const std::string& route : list) {
     for (int user = 1; user <= 4; ++user) {
       app::AnalysisOptions o;
       if (hybrid) {
-        const auto realism = sim::realism_profile("typical");
-        if (!realism) {
-          std::fprintf(stderr, "bench_realistic: %s\n", realism.error().message.c_str());
-          return 1;
-        }
-        const auto cal_walk =
-            app::simulate_recording("calibration", user, test::realistic_seed("calibration", user), *realism);
-        if (!cal_walk) {
-          std::fprintf(stderr, "bench_realistic: %s\n", cal_walk.error().c_str());
-          return 1;
-        }
         o.modes = {nav::calibration::Mode::hybrid};
-        o.slope_m_per_deg = sim::fit_strides(sim::straight_strides(cal_walk->strides), "straight").slope_m_per_deg;
+        o.slope_m_per_deg = user_slope[static_cast<std::size_t>(user)];
       }
       const auto r = test::run_realistic(route, user, profile, test::realistic_seed(route, user), o);
       const double d = r.run.foot_distance_m.value_or(0.0);
