@@ -12,8 +12,10 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "realistic_heading.hpp"
@@ -104,6 +106,75 @@ void detail(const test::RealisticRun& r) {
   line("down end", down_end);
 }
 
+// Where hybrid's distance error comes from: per stride role, the true length against the
+// length the hybrid track gave the matched cycle (its model at that time on the measured
+// Δθ) and against the same model on the true Δθ.
+void hybrid_detail(const test::RealisticRun& r) {
+  const auto& run = *r.run.modes.front().run;
+  // The hybrid track's per-cycle stride: its distance steps between points.
+  const auto& pts = run.track.points();
+  std::vector<double> stride(r.run.walk.cycles.size(), 0.0);
+  for (std::size_t j = 0; j < stride.size() && j < pts.size(); ++j) {
+    const Eigen::Vector3d prev = j == 0 ? Eigen::Vector3d::Zero() : pts[j - 1].p_n;
+    stride[j] = (pts[j].p_n - prev).head<2>().norm();
+  }
+  const auto fit = sim::fit_strides(sim::straight_strides(r.rec.strides), "straight");
+  std::printf("  walk's own straight fit a %.4f b %+.3f (n %d)\n", fit.slope_m_per_deg, fit.offset_m, fit.n);
+  struct Sum { int n = 0; double truth = 0, track = 0, amp_err = 0; };
+  std::array<Sum, 7> by{};
+  const char* names[] = {"level", "start", "stop", "up", "down", "turn", "next-to-stop"};
+  std::vector<bool> matched(stride.size(), false);
+  for (std::size_t i = 0; i < r.rec.strides.size(); ++i) {
+    const auto& s = r.rec.strides[i];
+    const int j = r.pocket_match.pair_of_truth[i];
+    if (j < 0) continue;
+    matched[static_cast<std::size_t>(j)] = true;
+    std::size_t k = static_cast<std::size_t>(s.kind);
+    if (s.kind == sim::StrideKind::level) {
+      const bool turn = i > 0 && std::abs(std::remainder(s.heading_deg - r.rec.strides[i - 1].heading_deg, 360.0)) > 15.0;
+      const bool near = (i > 0 && r.rec.strides[i - 1].kind != sim::StrideKind::level) ||
+                        (i + 1 < r.rec.strides.size() && r.rec.strides[i + 1].kind != sim::StrideKind::level);
+      if (turn) k = 5;
+      else if (near) k = 6;
+    }
+    if (s.kind == sim::StrideKind::start || s.kind == sim::StrideKind::stop) {
+      const auto& c = r.run.walk.cycles[static_cast<std::size_t>(j)];
+      std::printf("  %s stride %zu: true %.3f m Δθ %.1f° (min %+.1f max %+.1f), cycle Δθ %.1f° (min %+.1f max %+.1f) first %d, track %.3f m\n",
+                  std::string(sim::stride_kind_name(s.kind)).c_str(), i, s.length_m, s.thigh_amplitude_deg, s.thigh_min_deg,
+                  s.thigh_max_deg, c.amplitude_deg, c.pitch_min_deg, c.pitch_max_deg, c.first_of_bout ? 1 : 0,
+                  stride[static_cast<std::size_t>(j)]);
+    }
+    auto& b = by[k];
+    ++b.n;
+    b.truth += s.length_m;
+    b.track += stride[static_cast<std::size_t>(j)];
+    b.amp_err += r.run.walk.cycles[static_cast<std::size_t>(j)].amplitude_deg - s.thigh_amplitude_deg;
+  }
+  double extra = 0.0;
+  for (std::size_t j = 0; j < stride.size(); ++j) if (!matched[j]) extra += stride[j];
+  for (std::size_t k = 0; k < by.size(); ++k) {
+    const auto& b = by[k];
+    if (b.n == 0) continue;
+    std::printf("  hybrid %-12s n %3d: true %7.2f m, track %7.2f m (%+6.2f m, %+.3f m/stride), Δθ error %+.2f°\n", names[k], b.n,
+                b.truth, b.track, b.track - b.truth, (b.track - b.truth) / b.n, b.amp_err / b.n);
+  }
+  std::printf("  hybrid unmatched cycles: %.2f m; lead-off factor %.3f (%d measured)\n", extra, run.start.steps, run.lead_offs_measured);
+  // Every sample: its residual against the learned model, and whether it was used.
+  if (std::getenv("STEPCAL_HYBRID_SAMPLES")) {
+    const double a = run.result.model.slope_m_per_deg;
+    for (const auto& smp : run.samples) {
+      std::printf("  sample %6.1f s: Δθ %5.1f° s_f %.3f m  r %+.3f m  %s\n", 1e-9 * static_cast<double>(smp.t_ns), smp.amplitude_deg,
+                  smp.length_m, smp.length_m - a * smp.amplitude_deg, std::string(nav::calibration::exclusion_name(smp.excluded)).c_str());
+    }
+  }
+  for (const auto& e : run.events) {
+    if (const auto* c = std::get_if<nav::calibration::ModelChange>(&e)) {
+      std::printf("  model change at %.1f s: a %.4f b %+.3f\n", 1e-9 * static_cast<double>(c->t_ns), c->model.slope_m_per_deg,
+                  c->model.offset_m);
+    }
+  }
+}
+
 void heading_line(const char* profile, int user, const std::string& route, const char* ins, const test::InsHeading& h) {
   std::printf("%s user %d %-11s %s e_psi: points mean|.| %.2f max %.2f deg, end %+.2f, walk max %.2f; "
               "across stops max %.2f rms %.2f deg (%zu); position from heading: points max %.2f m, end %.2f m; "
@@ -156,21 +227,7 @@ int main(int argc, char** argv) {
   // --hybrid: each user's slope, from the user's typical calibration walk (once per user).
   std::array<double, 5> user_slope{};
   if (hybrid) {
-    const auto realism = sim::realism_profile("typical");
-    if (!realism) {
-      std::fprintf(stderr, "bench_realistic: %s\n", realism.error().message.c_str());
-      return 1;
-    }
-    for (int user = 1; user <= 4; ++user) {
-      const auto cal_walk =
-          app::simulate_recording("calibration", user, test::realistic_seed("calibration", user), *realism);
-      if (!cal_walk) {
-        std::fprintf(stderr, "bench_realistic: %s\n", cal_walk.error().c_str());
-        return 1;
-      }
-      user_slope[static_cast<std::size_t>(user)] =
-          sim::fit_strides(sim::straight_strides(cal_walk->strides), "straight").slope_m_per_deg;
-    }
+    for (int user = 1; user <= 4; ++user) user_slope[static_cast<std::size_t>(user)] = test::user_slope_m_per_deg(user);
   }
   for (const std::string& route : list) {
     for (int user = 1; user <= 4; ++user) {
@@ -185,6 +242,7 @@ int main(int argc, char** argv) {
         const double dh = r.run.modes.front().run->track.distance_m();
         std::printf("%s user %d %-11s hybrid (a = %.4f m/deg): %.2f of %.2f m (%+.2f %%)\n", profile.c_str(), user,
                     route.c_str(), *o.slope_m_per_deg, dh, r.rec.true_distance_m, 100.0 * (dh / r.rec.true_distance_m - 1.0));
+        if (show) hybrid_detail(r);
       }
       std::printf("%s user %d %-11s pocket: %s\n", profile.c_str(), user, route.c_str(), r.pocket_match.summary().c_str());
       std::printf("%s user %d %-11s foot:   %s; %.2f of %.2f m (%+.2f %%)\n", profile.c_str(), user, route.c_str(),

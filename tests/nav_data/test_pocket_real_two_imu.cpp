@@ -12,6 +12,7 @@
 #include "analysis/file_source.hpp"
 #include "analysis/walk_analysis.hpp"
 #include "stepcal/nav/calibration/modes.hpp"
+#include "stepcal/nav/pocket/start_stride.hpp"
 #include "test_paths.hpp"
 
 using namespace stepcal;
@@ -69,4 +70,23 @@ TEST_CASE("the pocket distance of a real walk with the universal model is near t
   MESSAGE("pocket (universal) " << d << " m, foot INS " << run.foot_distance_m.value_or(0) << " m, toe marker 7.49 m");
   // The universal line is nobody's own: ±10 % of the marker's 7.49 m (today +3.5 %).
   CHECK(d == doctest::Approx(7.49).epsilon(0.10));
+}
+
+TEST_CASE("a real walk from standing: the leg that leads off swings from upright, the one that trails from behind") {
+  // S02's left leg leads: its first stride is 0.77 m on the foot INS, about half the next
+  // (1.51 m), with the thigh's minimum at upright; the right leg trails and swings a
+  // whole first stride (1.50 m) from 17° behind. pocket/start_stride.hpp rests on this.
+  const nav::pocket::StartStrideOptions start;
+  const app::PocketRun left = analyse({"00B40C45", "00B40C55", 7});
+  REQUIRE(left.walk.cycles.size() >= 2);
+  REQUIRE(left.walk.strides.size() >= 2);
+  CHECK(nav::pocket::is_lead_off(left.walk.cycles[0], start));
+  CHECK(nav::pocket::lead_off_reference(left.walk.cycles, 0, start) == 1);
+  const double ratio = left.walk.strides[0].length_m / left.walk.strides[1].length_m;
+  MESSAGE("left lead-off stride " << left.walk.strides[0].length_m << " m over the next " << left.walk.strides[1].length_m << " m");
+  CHECK(ratio == doctest::Approx(start.steps).epsilon(0.15));
+  const app::PocketRun right = analyse({"00B40C3C", "00B40C48", 6});
+  REQUIRE_FALSE(right.walk.cycles.empty());
+  CHECK(right.walk.cycles[0].first_of_bout);
+  CHECK_FALSE(nav::pocket::is_lead_off(right.walk.cycles[0], start));
 }

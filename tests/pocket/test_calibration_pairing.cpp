@@ -277,3 +277,62 @@ TEST_CASE("manual calibration: b = (D − a·ΣΔθ)/N over the level cycles") {
   cycles[0].activity = pk::Activity::stairs_down;
   CHECK_FALSE(cal::manual_offset(10.0, 0.05, cycles, pk::StairsOptions{}));
 }
+
+namespace {
+// A bout from standing: cycle 0 leads off (its minimum at upright) or trails (extended
+// behind first), then steady cycles of 50°.
+std::vector<pk::GaitCycle> bout_from_standing(double first_min_deg) {
+  std::vector<pk::GaitCycle> cycles(4);
+  for (std::size_t i = 0; i < cycles.size(); ++i) {
+    auto& c = cycles[i];
+    c.index = static_cast<int>(i);
+    c.t_ns = c.t_max_ns = static_cast<std::int64_t>(i + 1) * 1'000'000'000;
+    c.pitch_min_deg = -15.0;
+    c.pitch_max_deg = 35.0;
+    c.amplitude_deg = 50.0;
+  }
+  cycles[0].first_of_bout = true;
+  cycles[0].pitch_min_deg = first_min_deg;
+  cycles[0].amplitude_deg = 35.0 - first_min_deg;
+  return cycles;
+}
+}  // namespace
+
+TEST_CASE("a bout's lead-off stride is one step of the stride after it; a trailing start is a stride") {
+  const pk::StepModel m{0.03, 0.0};
+  const auto model = [&](const pk::GaitCycle&) { return m; };
+  const pk::StartStrideOptions start;
+  const auto lead = bout_from_standing(-1.0);
+  REQUIRE(pk::is_lead_off(lead[0], start));
+  CHECK_FALSE(pk::is_lead_off(lead[1], start));  // not a bout's first
+  CHECK(pk::lead_off_reference(lead, 0, start) == 1);
+  const pk::Track t = pk::retrack(lead, model, pk::StairsOptions{}, start);
+  CHECK(t.distance_m() == doctest::Approx(0.5 * 1.5 + 3 * 1.5));
+  CHECK(t.points()[0].p_n.x() == doctest::Approx(0.75));
+
+  const auto trail = bout_from_standing(-12.0);  // pushed off from behind: a whole stride
+  CHECK_FALSE(pk::is_lead_off(trail[0], start));
+  CHECK(pk::retrack(trail, model, pk::StairsOptions{}, start).distance_m() == doctest::Approx(0.03 * 47.0 + 3 * 1.5));
+
+  auto relative = lead;  // no standing seen yet: the pitch's zero is not upright
+  relative[0].flags |= pk::kRelativePitch;
+  CHECK_FALSE(pk::is_lead_off(relative[0], start));
+  auto alone = lead;  // a bout of one cycle: nothing to measure it against
+  alone[1].bout = 1;
+  CHECK(pk::lead_off_reference(alone, 0, start) == alone.size());
+  CHECK(pk::retrack(alone, model, pk::StairsOptions{}, start).distance_m() == doctest::Approx(0.03 * 36.0 + 3 * 1.5));
+  pk::StartStrideOptions off;
+  off.enabled = false;
+  CHECK(pk::retrack(lead, model, pk::StairsOptions{}, off).distance_m() == doctest::Approx(0.03 * 36.0 + 3 * 1.5));
+}
+
+TEST_CASE("manual calibration counts a lead-off as its share of the next stride: the track walks D") {
+  const auto cycles = bout_from_standing(-1.0);
+  const auto m = cal::manual_offset(6.0, 0.03, cycles, pk::StairsOptions{});
+  REQUIRE(m);
+  CHECK(m->strides == 4);
+  CHECK(m->stride_weight == doctest::Approx(3.5));
+  const pk::StepModel model{0.03, m->offset_m};
+  CHECK(pk::retrack(cycles, [&](const pk::GaitCycle&) { return model; }, pk::StairsOptions{}).distance_m() ==
+        doctest::Approx(6.0));
+}

@@ -21,6 +21,7 @@
 #include "stepcal/nav/eval/stride_match.hpp"
 #include "stepcal/sim/realism.hpp"
 #include "stepcal/sim/route.hpp"
+#include "stepcal/sim/truth_fit.hpp"
 
 namespace stepcal::test {
 
@@ -110,6 +111,19 @@ inline RealisticRun run_realistic(const sim::Route& route, int user, const sim::
   out.pocket_match = std::move(matches.pocket);
   out.foot_match = std::move(matches.foot);
   return out;
+}
+
+// What a good stored calibration holds for a user: the slope of the straight strides'
+// true line on the user's typical calibration walk (sim::straight_strides; the strides a
+// calibration keeps). The slope hybrid is given.
+inline double user_slope_m_per_deg(int user) {
+  auto realism = sim::realism_profile("typical");
+  if (!realism) throw std::runtime_error(realism.error().message);
+  auto route = sim::builtin_route("calibration");
+  if (!route) throw std::runtime_error(route.error().message);
+  const auto rec = app::simulate_recording(*route, user, realistic_seed("calibration", user), *realism);
+  if (!rec) throw std::runtime_error(rec.error());
+  return sim::fit_strides(sim::straight_strides(rec->strides), "straight").slope_m_per_deg;
 }
 
 }  // namespace stepcal::test

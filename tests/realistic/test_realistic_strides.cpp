@@ -32,14 +32,40 @@ void print(const std::string& what, const test::RealisticRun& r) {
               r.foot_match.summary().c_str(), r.run.foot_distance_m.value_or(0.0), r.rec.true_distance_m);
 }
 
+// Full, then hybrid with the user's stored slope (realistic_walks.hpp).
+app::AnalysisOptions with_hybrid(int user) {
+  app::AnalysisOptions o;
+  o.modes = {nav::calibration::Mode::full, nav::calibration::Mode::hybrid};
+  o.slope_m_per_deg = test::user_slope_m_per_deg(user);
+  return o;
+}
+
+// Issue 15: hybrid with the user's slope walks within 2 % of the true distance. Measured
+// when written (corridor users 1–4: +0.6/+1.2/+1.7/+1.5 %; building user 3: +0.2 %); before
+// the cycles walked until the offset was learned took it and a bout's lead-off stride
+// became a step (pocket/start_stride.hpp), +7.1/+4.8/+7.5/+8.8 % and +2.0 %.
+void check_hybrid_distance(const test::RealisticRun& r) {
+  const auto hybrid = std::find_if(r.run.modes.begin(), r.run.modes.end(),
+                                   [](const auto& m) { return m.mode == nav::calibration::Mode::hybrid; });
+  REQUIRE(hybrid != r.run.modes.end());
+  REQUIRE(hybrid->run);
+  const double d = hybrid->run->track.distance_m();
+  std::printf("  hybrid: %.2f of %.2f m (%+.2f %%), lead-off factor %.3f (%d measured)\n", d, r.rec.true_distance_m,
+              100.0 * (d / r.rec.true_distance_m - 1.0), hybrid->run->start.steps, hybrid->run->lead_offs_measured);
+  CHECK(d == doctest::Approx(r.rec.true_distance_m).epsilon(0.02));
+  // The foot INS measured a lead-off before the offset froze (every seed here has one).
+  CHECK(hybrid->run->lead_offs_measured >= 1);
+}
+
 }  // namespace
 
 TEST_CASE("typical corridor walks: every stride has a gait cycle and a foot stride, none called stairs") {
   int truth = 0, found = 0, level = 0, as_stairs = 0;
   for (int user = kFirstUser; user <= kLastUser; ++user) {
     CAPTURE(user);
-    const auto r = test::run_realistic("corridor", user, "typical", test::realistic_seed("corridor", user));
+    const auto r = test::run_realistic("corridor", user, "typical", test::realistic_seed("corridor", user), with_hybrid(user));
     print("user " + std::to_string(user) + " corridor", r);
+    check_hybrid_distance(r);
     truth += r.pocket_match.all.truth;
     found += r.pocket_match.all.found;
     level += r.pocket_match.level.found;
@@ -56,8 +82,9 @@ TEST_CASE("typical corridor walks: every stride has a gait cycle and a foot stri
 }
 
 TEST_CASE("a typical building walk: stairs found, level walking rarely taken for stairs" * doctest::skip(kLastUser - kFirstUser < 3)) {
-  const auto r = test::run_realistic("building", 3, "typical", test::realistic_seed("building", 3));
+  const auto r = test::run_realistic("building", 3, "typical", test::realistic_seed("building", 3), with_hybrid(3));
   print("user 3 building", r);
+  check_hybrid_distance(r);
   const auto& m = r.pocket_match;
   CHECK(static_cast<double>(m.all.found) >= 0.99 * m.all.truth);
   CHECK(m.stairs.found == m.stairs.truth);

@@ -110,7 +110,7 @@ pocket::StepModel initial_model(const CalibratorOptions& o) {
 }
 
 pocket::StepModel ModelTimeline::at(std::int64_t t_ns) const {
-  pocket::StepModel m = initial_;
+  pocket::StepModel m = look_back_ && !changes_.empty() ? changes_.front().model : initial_;
   for (const ModelChange& c : changes_) {
     if (c.t_ns > t_ns) break;
     m = c.model;

@@ -20,8 +20,10 @@ double cycle_height_change_m(Activity activity, const StairsOptions& stairs) {
   return 0.0;
 }
 
-void DeadReckoning::apply(GaitCycle& c) {
-  c.stride_m = cycle_stride_m(c.activity, c.amplitude_deg, c.model, stairs_);
+void DeadReckoning::apply(GaitCycle& c) { apply(c, cycle_stride_m(c.activity, c.amplitude_deg, c.model, stairs_)); }
+
+void DeadReckoning::apply(GaitCycle& c, double stride_m) {
+  c.stride_m = stride_m;
   c.height_change_m = cycle_height_change_m(c.activity, stairs_);
   const double psi = c.heading_deg * kRadPerDeg;
   p_ += Eigen::Vector3d(c.stride_m * std::cos(psi), c.stride_m * std::sin(psi), c.height_change_m);
@@ -44,12 +46,19 @@ Eigen::Vector3d Track::at(std::int64_t t_ns) const {
 }
 
 Track retrack(const std::vector<GaitCycle>& cycles, const std::function<StepModel(const GaitCycle&)>& model_for,
-              const StairsOptions& stairs) {
+              const StairsOptions& stairs, const StartStrideOptions& start) {
   Track track;
   DeadReckoning dr(stairs);
-  for (GaitCycle c : cycles) {
+  for (std::size_t i = 0; i < cycles.size(); ++i) {
+    GaitCycle c = cycles[i];
     c.model = model_for(c);
-    dr.apply(c);
+    const std::size_t ref = is_lead_off(c, start) ? lead_off_reference(cycles, i, start) : cycles.size();
+    if (ref < cycles.size()) {
+      const GaitCycle& next = cycles[ref];
+      dr.apply(c, start.steps * model_for(next).stride_m(next.amplitude_deg));
+    } else {
+      dr.apply(c);
+    }
     track.push(c.t_max_ns, c.p_n);
     track.add_distance(c.stride_m);
   }

@@ -210,14 +210,18 @@ class Calibrator {
 };
 
 // The model in force at time t from a list of model changes (the first one before it).
+// With look_back, the times before the first change take the first change's model
+// instead of the initial one: a recorded walk replayed after the fact, where the offset
+// the first strides taught is a better guess for those strides than the prior was.
 class ModelTimeline {
  public:
-  explicit ModelTimeline(pocket::StepModel initial) : initial_(initial) {}
+  explicit ModelTimeline(pocket::StepModel initial, bool look_back = false) : initial_(initial), look_back_(look_back) {}
   void add(const ModelChange& c) { changes_.push_back(c); }
   [[nodiscard]] pocket::StepModel at(std::int64_t t_ns) const;
 
  private:
   pocket::StepModel initial_;
+  bool look_back_ = false;
   std::vector<ModelChange> changes_;  // in time order
 };
 

@@ -2,9 +2,12 @@
 // Runs one calibration mode over a recorded walk (the pocket INS's cycles and the foot
 // INS's strides) and re-runs the pocket INS's dead reckoning with the models that mode
 // would have used: the model in force when each cycle was confirmed for universal,
-// manual, offset and hybrid (causal: a cycle uses what the strides before it taught);
+// manual, offset and hybrid (a cycle uses what the strides before it taught; the cycles
+// before offset's and hybrid's first estimate take that estimate, not the prior);
 // for full, the final parameters for the whole walk (a stored calibration, or this
-// walk's own fit when it is trustworthy — otherwise the universal model).
+// walk's own fit when it is trustworthy — otherwise the universal model). A bout's
+// lead-off stride is a fraction of the next one's (pocket/start_stride.hpp), measured by
+// the foot INS where the mode uses it.
 // This is how the paper's Table 3 compares the modes on the same data.
 
 #include <optional>
@@ -44,6 +47,11 @@ struct ModeRun {
   pocket::StepModel initial_model;
   // The stairs the track climbs when they came from the foot INS (else the walk's).
   std::optional<StairGeometry> stairs_from_foot;
+  // How the track sized the bouts' lead-off strides (pocket/start_stride.hpp): the
+  // median factor the foot INS measured on this walk's lead-offs when it paired any
+  // (lead_offs_measured of them), else the default.
+  pocket::StartStrideOptions start;
+  int lead_offs_measured = 0;
 };
 
 // options.mode selects the mode; for manual, known_distance_m is needed (the walk's

@@ -16,6 +16,7 @@
 
 #include "stepcal/nav/pocket/events.hpp"
 #include "stepcal/nav/pocket/options.hpp"
+#include "stepcal/nav/pocket/start_stride.hpp"
 
 namespace stepcal::nav::calibration {
 
@@ -27,15 +28,19 @@ inline constexpr Mode kAllModes[] = {Mode::universal, Mode::manual, Mode::offset
 struct ManualCalibration {
   double offset_m = 0.0;
   int strides = 0;               // N: level cycles used
-  double amplitude_sum_deg = 0.0;  // ΣΔθ over them
+  double stride_weight = 0.0;    // N with each lead-off counted as start.steps of a stride
+  double amplitude_sum_deg = 0.0;  // ΣΔθ over them (a lead-off: its share of the next cycle's)
   double level_distance_m = 0.0;   // D minus the treads walked on stairs
 };
 
 // b = (D − a·ΣΔθ)/N over the level cycles of a walk of known horizontal distance D
-// (stair cycles advance by their treads, which are taken off D first). nullopt if the
-// walk has no level cycle.
+// (stair cycles advance by their treads, which are taken off D first). A bout's lead-off
+// stride is start.steps of the next one's (pocket/start_stride.hpp), so it counts as that
+// share of the next cycle: the track then walks D exactly. nullopt if the walk has no
+// level cycle.
 [[nodiscard]] std::optional<ManualCalibration> manual_offset(double known_distance_m, double slope_m_per_deg,
                                                              const std::vector<pocket::GaitCycle>& cycles,
-                                                             const pocket::StairsOptions& stairs);
+                                                             const pocket::StairsOptions& stairs,
+                                                             const pocket::StartStrideOptions& start = {});
 
 }  // namespace stepcal::nav::calibration

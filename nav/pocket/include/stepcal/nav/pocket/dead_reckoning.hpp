@@ -13,6 +13,7 @@
 
 #include "stepcal/nav/pocket/events.hpp"
 #include "stepcal/nav/pocket/options.hpp"
+#include "stepcal/nav/pocket/start_stride.hpp"
 
 namespace stepcal::nav::pocket {
 
@@ -27,6 +28,8 @@ class DeadReckoning {
   // Fills c.stride_m, c.height_change_m and c.p_n from c.activity, c.amplitude_deg,
   // c.model and c.heading_deg, and advances the position.
   void apply(GaitCycle& c);
+  // The same with the horizontal advance given (a lead-off stride: start_stride.hpp).
+  void apply(GaitCycle& c, double stride_m);
   // A cycle already applied advanced by another stride after all (its Δθ corrected
   // later): the position and distance move by the difference along its heading.
   void correct(const GaitCycle& c, double new_stride_m);
@@ -60,9 +63,11 @@ class Track {
 };
 
 // Re-runs the dead reckoning over recorded cycles with another model per cycle (the
-// headings, amplitudes and activities stay those of the pocket INS).
+// headings, amplitudes and activities stay those of the pocket INS). A bout's lead-off
+// stride is start.steps of the next cycle's (start_stride.hpp): the recorded walk is
+// known past it.
 [[nodiscard]] Track retrack(const std::vector<GaitCycle>& cycles,
                             const std::function<StepModel(const GaitCycle&)>& model_for,
-                            const StairsOptions& stairs);
+                            const StairsOptions& stairs, const StartStrideOptions& start = {});
 
 }  // namespace stepcal::nav::pocket
