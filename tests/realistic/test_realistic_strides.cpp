@@ -94,7 +94,8 @@ TEST_CASE("a typical building walk: stairs found, level walking rarely taken for
   // and last strides are the misses), 11 of 655 level strides as stairs (1.7 %, strides
   // next to a flight); with the long-striding user 3 of today's presets 80 of 92 (87 %)
   // and 8 of 550 (1.5 %); since cycles wait for their rise (the level reference moves a
-  // cycle later after a slip) 78 of 92 (85 %) and 7 of 550 (1.3 %). Issue 15 asks for
+  // cycle later after a slip) 78 of 92 (85 %) and 7 of 550 (1.3 %), also once an ascent's
+  // first cycle had to rise. Issue 15 asks for
   // ≥ 97 % and ≤ 0.5 %: not there yet.
   CHECK(m.stairs_direction_fraction() >= 0.82);
   CHECK(m.level_as_stairs_fraction() <= 0.025);
@@ -168,6 +169,9 @@ TEST_CASE("full calibration on typical calibration walks: the slope of the body'
     const auto& res = r.run.modes.front().run->result;
     std::printf("user %d calibration: full a = %.4f, b = %.3f; truth (straight, %d) a = %.4f, b = %.3f\n", user,
                 res.model.slope_m_per_deg, res.model.offset_m, truth.n, truth.slope_m_per_deg, truth.offset_m);
+    // A level route: no stride taken for stairs beyond issue 15's 0.5 % (measured when
+    // written: none; 9/3/0/0 before an ascent's first cycle had to rise).
+    CHECK(static_cast<double>(r.pocket_match.level_as_stairs) <= 0.005 * r.pocket_match.level.found);
     REQUIRE(res.trust);
     CHECK(res.trust->trustworthy);
     CHECK(res.model.slope_m_per_deg == doctest::Approx(truth.slope_m_per_deg).epsilon(0.05));

@@ -35,8 +35,9 @@ constexpr std::size_t kRecentCycles = 64;
 // Neighbours on each side whose Δθ stands in for a corrupted one.
 constexpr int kNeighbours = 3;
 // Rises that decide at a flight's ends, in risers (apply_rise): a cycle that went the other
-// way than the pitch says by more than a quarter riser; a descent's first cycle that fell by
-// less than half a riser (a stair cycle falls two; level walking returns within a few cm).
+// way than the pitch says by more than a quarter riser; a flight's first cycle that fell
+// (descent) or rose (ascent, on a fresh reference) by less than half a riser (a stair cycle
+// climbs two; level walking returns within a few cm).
 constexpr double kRiseEdgeRisers = 0.25;
 constexpr double kFlightStartRisers = 0.5;
 
@@ -124,6 +125,7 @@ class PocketIns::Impl {
   std::optional<GaitCycle> held_;       // a stair look-alike waiting for the next cycle
   std::optional<GaitCycle> pending_;    // the last cycle, waiting for the next one's minimum (its rise)
   Activity prev_activity_ = Activity::unknown;  // the cycle before it, as decided
+  int anchors_since_flight_ = 0;  // level reference cycles since the last stair cycle
   double prev_period_s_ = 0.0;          // the last cycle's, for the steadiness test
   double prev_amplitude_deg_ = 0.0;
   bool last_published_stairs_ = false;
@@ -329,7 +331,9 @@ void PocketIns::Impl::finalize_pending(std::optional<std::int64_t> end_ns, bool 
   const bool after_flight = prev_activity_ == Activity::stairs_up || prev_activity_ == Activity::stairs_down;
   if (c.activity == Activity::walking && by_pitch == Activity::walking && !after_flight && next_follows && end_ns) {
     vert_.level_cycle(c.t_min_ns, *end_ns);
+    ++anchors_since_flight_;
   }
+  if (c.activity == Activity::stairs_up || c.activity == Activity::stairs_down) anchors_since_flight_ = 0;
   prev_activity_ = c.activity;
   route_cycle(c);
 }
@@ -352,11 +356,16 @@ void PocketIns::Impl::apply_rise(GaitCycle& c) {
   // A descent's first cycle must go down: a thigh whose minimum is raised for another reason
   // (the half swing from standing, a short step, a pocket that turned) while the body stayed
   // level does not start one. (A bout's first cycle too: its rise counts from the rest.)
-  // Not so for ascents: their peak is this leg's own swing, and over a flight after a landing
-  // the reference may drift by more than the first cycle's rise (docs/pocket-ins.md).
   const bool starts_flight = c.activity != prev_activity_;
   const double start_m = kFlightStartRisers * o_.stairs.riser_m;
   if (starts_flight && c.activity == Activity::stairs_down && c.rise_m > -start_m) {
+    c.activity = Activity::walking;
+    ++sum_.stairs_by_rise;
+  }
+  // An ascent's first cycle must go up, when the reference was set on level ground since
+  // the last flight (both cycles of its mean): then a level body's rise stays within a few
+  // cm, and a climb's first cycle rises one or two risers.
+  if (starts_flight && c.activity == Activity::stairs_up && anchors_since_flight_ >= 2 && c.rise_m < start_m) {
     c.activity = Activity::walking;
     ++sum_.stairs_by_rise;
   }
