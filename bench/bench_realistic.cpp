@@ -95,7 +95,7 @@ void detail(const test::RealisticRun& r) {
       }
       const auto& c = r.run.walk.cycles[static_cast<std::size_t>(j)];
       const char* a = c.activity == nav::pocket::Activity::stairs_up ? "U" : c.activity == nav::pocket::Activity::stairs_down ? "D" : "L";
-      std::printf("  %s/%s %+.2f", t, a, c.rise_m);
+      std::printf("  %s/%s %+.2f (%+.2f)", t, a, c.rise_m, c.swing_rise_m);
     }
     std::printf("\n");
   }

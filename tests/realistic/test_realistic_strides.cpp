@@ -103,18 +103,26 @@ TEST_CASE("a typical building walk: stairs found, level walking rarely taken for
   // height, mid-flight stair cycles climb or fall two risers (0.30–0.38 m on this route).
   // Medians, measured when written: level −0.006 m, up +0.125 m, down −0.125 m (the
   // reference, taken before a flight, drifts over it: docs/pocket-ins.md).
-  std::vector<double> level, up, down;
+  // The swing's share (minimum to maximum): the sensor rises a few cm as the hip flexes on
+  // level ground, and falls in a mid-flight descent's swing (docs/pocket-ins.md).
+  std::vector<double> level, up, down, level_swing, down_swing;
   const auto stairs = [](sim::StrideKind k) { return k == sim::StrideKind::stairs_up || k == sim::StrideKind::stairs_down; };
   for (std::size_t i = 1; i + 1 < r.rec.strides.size(); ++i) {
     const int j = m.pair_of_truth[i];
     if (j < 0) continue;
-    const double rise = r.run.walk.cycles[static_cast<std::size_t>(j)].rise_m;
-    if (!std::isfinite(rise)) continue;
+    const auto& c = r.run.walk.cycles[static_cast<std::size_t>(j)];
+    if (!std::isfinite(c.rise_m) || !std::isfinite(c.swing_rise_m)) continue;
     const auto k = r.rec.strides[i].kind;
     const bool mid = stairs(r.rec.strides[i - 1].kind) && stairs(r.rec.strides[i + 1].kind);
-    if (k == sim::StrideKind::level) level.push_back(rise);
-    if (k == sim::StrideKind::stairs_up && mid) up.push_back(rise);
-    if (k == sim::StrideKind::stairs_down && mid) down.push_back(rise);
+    if (k == sim::StrideKind::level) {
+      level.push_back(c.rise_m);
+      level_swing.push_back(c.swing_rise_m);
+    }
+    if (k == sim::StrideKind::stairs_up && mid) up.push_back(c.rise_m);
+    if (k == sim::StrideKind::stairs_down && mid) {
+      down.push_back(c.rise_m);
+      down_swing.push_back(c.swing_rise_m);
+    }
   }
   const auto median = [](std::vector<double> v) {
     std::sort(v.begin(), v.end());
@@ -127,6 +135,10 @@ TEST_CASE("a typical building walk: stairs found, level walking rarely taken for
   CHECK(std::abs(median(level)) < 0.02);
   CHECK(median(up) > 0.08);
   CHECK(median(down) < -0.08);
+  std::printf("user 3 building: swing rise medians level %+.3f, down %+.3f m\n", median(level_swing), median(down_swing));
+  CHECK(median(level_swing) > 0.0);
+  CHECK(median(level_swing) < 0.15);
+  CHECK(median(down_swing) < 0.0);
   CHECK(r.foot_match.all.found == r.foot_match.all.truth);
   CHECK(r.run.foot_distance_m.value_or(0.0) == doctest::Approx(r.rec.true_distance_m).epsilon(0.01));
 }

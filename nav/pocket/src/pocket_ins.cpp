@@ -322,6 +322,7 @@ void PocketIns::Impl::finalize_pending(std::optional<std::int64_t> end_ns, bool 
   pending_.reset();
   if (end_ns) {
     if (auto r = vert_.rise_m(c.t_min_ns, *end_ns)) c.rise_m = *r;
+    if (auto r = vert_.rise_m(c.t_min_ns, c.t_max_ns)) c.swing_rise_m = *r;
   }
   const Activity by_pitch = c.activity;
   apply_rise(c);

@@ -61,6 +61,9 @@ struct GaitCycle {
   // its accelerometer (VerticalMotion); NaN when not measured (after a break, or the span
   // left the history). It decides the activity at a flight's ends (docs/pocket-ins.md).
   double rise_m = std::numeric_limits<double>::quiet_NaN();
+  // The part of rise_m made during this leg's swing (minimum to maximum: toe off to late
+  // swing), when the other leg carries the body; NaN like rise_m.
+  double swing_rise_m = std::numeric_limits<double>::quiet_NaN();
   Eigen::Vector3d p_n = Eigen::Vector3d::Zero();  // position after this cycle
   std::uint32_t flags = 0;      // CycleFlag bits
   // This cycle's own swing axis in b (the principal axis of the rate since the previous
