@@ -121,7 +121,8 @@ nlohmann::json mode_json(const ModeReport& m, const PocketRun& run) {
                         {"p10", num(q.amplitude_p10_deg)},   {"p90", num(q.amplitude_p90_deg)}};
   j["excluded"] = {{"foot_invalid", q.excluded.foot_invalid}, {"sensor_moved", q.excluded.sensor_moved},
                    {"not_level", q.excluded.not_level},
-                   {"bout_start", q.excluded.bout_start},     {"turn", q.excluded.turn},
+                   {"bout_start", q.excluded.bout_start},     {"bout_end", q.excluded.bout_end},
+                   {"turn", q.excluded.turn},
                    {"implausible", q.excluded.implausible},   {"outlier", q.excluded.outlier}};
   j["pairing"] = {{"pairs", q.pairing.pairs},
                   {"unpaired_strides", q.pairing.unpaired_strides},

@@ -12,6 +12,7 @@ std::string_view exclusion_name(Exclusion e) noexcept {
     case Exclusion::sensor_moved: return "sensor_moved";
     case Exclusion::not_level: return "not_level";
     case Exclusion::bout_start: return "bout_start";
+    case Exclusion::bout_end: return "bout_end";
     case Exclusion::turn: return "turn";
     case Exclusion::implausible: return "implausible";
     case Exclusion::outlier: return "outlier";
@@ -26,6 +27,7 @@ void ExclusionCounts::count(Exclusion e) {
     case Exclusion::sensor_moved: ++sensor_moved; break;
     case Exclusion::not_level: ++not_level; break;
     case Exclusion::bout_start: ++bout_start; break;
+    case Exclusion::bout_end: ++bout_end; break;
     case Exclusion::turn: ++turn; break;
     case Exclusion::implausible: ++implausible; break;
     case Exclusion::outlier: ++outlier; break;
@@ -48,6 +50,8 @@ CalibrationSample make_sample(const StridePair& p, const ExclusionOptions& o) {
     s.excluded = Exclusion::not_level;
   } else if (o.exclude_bout_start && p.cycle.first_of_bout) {
     s.excluded = Exclusion::bout_start;
+  } else if (o.exclude_bout_end && p.cycle.last_of_bout) {
+    s.excluded = Exclusion::bout_end;
   } else if (std::abs(p.cycle.turn_deg) > o.max_turn_deg) {
     s.excluded = Exclusion::turn;
   } else if (s.amplitude_deg < o.min_amplitude_deg || s.amplitude_deg > o.max_amplitude_deg ||

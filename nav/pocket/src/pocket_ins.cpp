@@ -320,6 +320,7 @@ void PocketIns::Impl::finalize_pending(std::optional<std::int64_t> end_ns, bool 
   if (!pending_) return;
   GaitCycle c = *pending_;
   pending_.reset();
+  c.last_of_bout = !next_follows;
   if (end_ns) {
     if (auto r = vert_.rise_m(c.t_min_ns, *end_ns)) c.rise_m = *r;
     if (auto r = vert_.rise_m(c.t_min_ns, c.t_max_ns)) c.swing_rise_m = *r;
