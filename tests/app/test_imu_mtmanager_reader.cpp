@@ -88,7 +88,7 @@ TEST_CASE("NeuRA right foot: every row, timed by PacketCounter at the header's 1
   CHECK(s.mag_b->x() == doctest::Approx(0.760254));
   CHECK(s.mag_b->z() == doctest::Approx(0.691895));
   // Standing still: about one g.
-  CHECK(s.acc_mps2.norm() == doctest::Approx(9.81).epsilon(0.01));
+  CHECK(s.acc_mps2.norm() == doctest::Approx(9.81).epsilon(0.02).scale(0));
 }
 
 TEST_CASE("NeuRA: the four sensors share one device time (the thigh and foot files pair sample by sample)") {

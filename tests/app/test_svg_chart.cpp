@@ -91,7 +91,7 @@ TEST_CASE("equal scale: a metre is as long in x as in y") {
   const double dx = std::stod(m[3]) - std::stod(m[1]);
   const double dy = std::stod(m[2]) - std::stod(m[4]);
   CHECK(dx > 0);
-  CHECK(dx == doctest::Approx(dy).epsilon(0.01));
+  CHECK(dx == doctest::Approx(dy).epsilon(0.01).scale(0));
 }
 
 TEST_CASE("non-finite values leave gaps, never NaN in the document") {
@@ -160,8 +160,8 @@ TEST_CASE("evaluation figures of a small run: all five, with the data they need"
   CHECK(figs[4].file == "cdf_e_d.svg");
   // The trajectory is turned onto the truth: the offset track ends near C (10, 10).
   const Series& track = figs[0].chart.series[0];
-  CHECK(track.x.back() == doctest::Approx(10.0).epsilon(0.05));
-  CHECK(track.y.back() == doctest::Approx(10.1).epsilon(0.05));
+  CHECK(track.x.back() == doctest::Approx(10.0).epsilon(0.05).scale(0));
+  CHECK(track.y.back() == doctest::Approx(10.1).epsilon(0.05).scale(0));
   // Height: two tracks and the points at their stops.
   CHECK(figs[1].chart.series.size() == 3);
   CHECK(figs[1].chart.series[2].x.size() == 3);

@@ -67,7 +67,7 @@ TEST_CASE("calibrate: a calibration walk gives the user's slope within 5 %, stor
   const auto j = json::parse(r.out);
   CHECK(j["trustworthy"].get<bool>());
   // docs/pocket-ins.md: 0.0289 m/deg (+0.5 %) and +0.089 m for this user and route.
-  CHECK(j["slope_m_per_deg"].get<double>() == doctest::Approx(0.0288).epsilon(0.05));
+  CHECK(j["slope_m_per_deg"].get<double>() == doctest::Approx(0.0288).epsilon(0.05).scale(0));
   CHECK(std::abs(j["offset_m"].get<double>() - 0.1) <= 0.03);
   CHECK(j["n_strides"].get<int>() >= 200);
   CHECK(j["r2"].get<double>() > 0.9);

@@ -46,7 +46,7 @@ TEST_CASE("live calibration walk of user 2: trustworthy profile within 3 % of th
   const auto j = nlohmann::json::parse(r.out);
   CHECK(j["trustworthy"].get<bool>());
   const double a = j["slope_m_per_deg"].get<double>();
-  CHECK(a == doctest::Approx(0.0523).epsilon(0.03));  // the paper's user 2
+  CHECK(a == doctest::Approx(0.0523).epsilon(0.03).scale(0));  // the paper's user 2
   const auto walk_id = j["walk"]["id"].get<std::int64_t>();
   const auto w = run_command(db.env + exe() + " walks show " + std::to_string(walk_id) + " --json");
   REQUIRE(w.exit_code == 0);

@@ -35,7 +35,7 @@ TEST_CASE("stepcal demo: calibration walk, profile, hybrid building walk, every 
   const auto pj = nlohmann::json::parse(p.out);
   REQUIRE(pj.contains("profiles"));
   REQUIRE(pj["profiles"].size() == 1);
-  CHECK(pj["profiles"][0]["slope_m_per_deg"].get<double>() == doctest::Approx(0.0450).epsilon(0.03));
+  CHECK(pj["profiles"][0]["slope_m_per_deg"].get<double>() == doctest::Approx(0.0450).epsilon(0.03).scale(0));
 
   // Two walks; the building walk has results of every mode, hybrid with the stored slope.
   const auto w = run_command(env + exe + " walks list --json");

@@ -58,9 +58,9 @@ TEST_CASE("foot on a simulated .mtb: the strides and distance of the ground trut
   }
   CHECK(j["rate_hz"].get<double>() == doctest::Approx(100.0));
   CHECK(j["strides"].get<int>() == n_true);
-  CHECK(j["distance_m"].get<double>() == doctest::Approx(d_true).epsilon(0.005));
+  CHECK(j["distance_m"].get<double>() == doctest::Approx(d_true).epsilon(0.005).scale(0));
   CHECK(j["stride_list"].size() == static_cast<std::size_t>(n_true));
-  CHECK(j["mean_stride_m"].get<double>() == doctest::Approx(d_true / n_true).epsilon(0.005));
+  CHECK(j["mean_stride_m"].get<double>() == doctest::Approx(d_true / n_true).epsilon(0.005).scale(0));
   const auto& s0 = j["stride_list"][1];
   for (const char* key : {"index", "start_s", "end_s", "length_m", "height_change_m", "heading_deg", "start_m", "end_m",
                           "valid", "flags"}) {

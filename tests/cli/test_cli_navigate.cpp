@@ -88,7 +88,7 @@ void check_track(const std::string& out, double true_distance_m, double toleranc
     last_t = std::max(last_t, l["t_s"].get<double>());
   }
   const double d = lines.back()["distance_m"].get<double>();
-  CHECK(d == doctest::Approx(true_distance_m).epsilon(tolerance));
+  CHECK(d == doctest::Approx(true_distance_m).epsilon(tolerance).scale(0));
   CHECK(lines.back()["slope_m_per_deg"].get<double>() == doctest::Approx(0.0523));
 }
 

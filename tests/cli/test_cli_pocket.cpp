@@ -85,7 +85,7 @@ TEST_CASE("pocket --mode full on a calibration walk: the user's slope and offset
   }
   CHECK(j["mode"] == "full");
   CHECK(j["trustworthy"].get<bool>());
-  CHECK(j["slope_m_per_deg"].get<double>() == doctest::Approx(0.0523).epsilon(0.05));
+  CHECK(j["slope_m_per_deg"].get<double>() == doctest::Approx(0.0523).epsilon(0.05).scale(0));
   CHECK(std::abs(j["offset_m"].get<double>() - (-0.7)) <= 0.03);
   CHECK(j["n_strides"].get<int>() >= 200);
   CHECK(j["r2"].get<double>() > 0.9);
@@ -93,8 +93,8 @@ TEST_CASE("pocket --mode full on a calibration walk: the user's slope and offset
   CHECK(j["offset_se"].get<double>() > 0.0);
   // The pocket track uses the fitted model from the moment the fit is trusted, the
   // universal one before: within 3 % of the walk; the foot INS within 1 %.
-  CHECK(j["distance_m"].get<double>() == doctest::Approx(w.true_distance_m).epsilon(0.03));
-  CHECK(j["foot_distance_m"].get<double>() == doctest::Approx(w.true_distance_m).epsilon(0.01));
+  CHECK(j["distance_m"].get<double>() == doctest::Approx(w.true_distance_m).epsilon(0.03).scale(0));
+  CHECK(j["foot_distance_m"].get<double>() == doctest::Approx(w.true_distance_m).epsilon(0.01).scale(0));
   CHECK(j["pocket"]["cycles"].get<int>() > 200);
 
   // The same walk as text: the model line and the quality columns.
@@ -133,7 +133,7 @@ TEST_CASE("pocket --mode all with --gt: every mode evaluated, as the paper's Tab
     CHECK(m["metrics"]["e_psi_deg"]["mean"].get<double>() <= 10.0);
     // Every mode but universal knows this user: within 3 % of the distance walked.
     if (m["mode"] != "universal") {
-      CHECK(m["distance_m"].get<double>() == doctest::Approx(w.true_distance_m).epsilon(0.03));
+      CHECK(m["distance_m"].get<double>() == doctest::Approx(w.true_distance_m).epsilon(0.03).scale(0));
     }
   }
   CHECK(j["modes"][0]["mode"] == "universal");

@@ -61,7 +61,7 @@ TEST_CASE("pocket --gt on two device clocks: the points matched and e_d as on on
   CHECK(std::abs(two["pocket"]["start_device_s"].get<double>() - pocket_clock["device_s_at_walk_start"].get<double>()) <
         0.05);
   CHECK(two["pocket"]["mounting"]["t_s"].get<double>() ==
-        doctest::Approx(one["pocket"]["mounting"]["t_s"].get<double>()).epsilon(0.02));
+        doctest::Approx(one["pocket"]["mounting"]["t_s"].get<double>()).epsilon(0.02).scale(0));
 
   for (const auto* j : {&two, &one}) {
     CHECK((*j)["ground_truth"]["matched"] == (*j)["ground_truth"]["points"]);
@@ -85,7 +85,7 @@ TEST_CASE("pocket --gt on two device clocks: the points matched and e_d as on on
   };
   const auto& full_two = full_of(two);
   const auto& full_one = full_of(one);
-  CHECK(full_two["pairing"]["pairs"].get<int>() == doctest::Approx(full_one["pairing"]["pairs"].get<int>()).epsilon(0.02));
+  CHECK(full_two["pairing"]["pairs"].get<int>() == doctest::Approx(full_one["pairing"]["pairs"].get<int>()).epsilon(0.02).scale(0));
   CHECK(full_two["clocks"]["confident"].get<bool>());
   if (full_two["trustworthy"].get<bool>() && full_one["trustworthy"].get<bool>()) {
     CHECK(std::abs(e_d(two, "full") - e_d(one, "full")) < 0.03);

@@ -38,7 +38,7 @@ TEST_CASE("pocket with the right thigh and the right foot exports, every mode: r
   const auto j = nlohmann::json::parse(r.out);
   REQUIRE(j.contains("foot"));
   CHECK(j["foot"]["strides"].get<int>() == 6);
-  CHECK(j["foot"]["distance_m"].get<double>() == doctest::Approx(7.49).epsilon(0.05));
+  CHECK(j["foot"]["distance_m"].get<double>() == doctest::Approx(7.49).epsilon(0.05).scale(0));
 }
 
 TEST_CASE("pocket with the OpenSense thigh export (no gyro): exit 3 and the missing columns named") {

@@ -135,28 +135,28 @@ TEST_CASE("ENU to WGS-84: known points on the ellipsoid, and back") {
   CHECK(std::abs(e0.y()) < 1e-6);
   CHECK(std::abs(e0.z()) < 1e-6);
   // The north pole: z = b = a(1 − f).
-  CHECK(app::geodetic_to_ecef({90.0, 0.0, 0.0}).z() == doctest::Approx(6356752.314245).epsilon(1e-12));
+  CHECK(app::geodetic_to_ecef({90.0, 0.0, 0.0}).z() == doctest::Approx(6356752.314245).epsilon(1e-12).scale(0));
   // 1 km east of (0°, 0°) is ECEF (a, 1000, 0): longitude atan(1000/a), height √(a²+1000²) − a.
   const Geodetic east = app::enu_to_geodetic({0.0, 0.0, 0.0}, {1000.0, 0.0, 0.0});
-  CHECK(east.lon_deg == doctest::Approx(std::atan2(1000.0, 6378137.0) * 180.0 / M_PI).epsilon(1e-12));
+  CHECK(east.lon_deg == doctest::Approx(std::atan2(1000.0, 6378137.0) * 180.0 / M_PI).epsilon(1e-12).scale(0));
   CHECK(std::abs(east.lat_deg) < 1e-12);
-  CHECK(east.h_m == doctest::Approx(std::hypot(6378137.0, 1000.0) - 6378137.0).epsilon(1e-6));
+  CHECK(east.h_m == doctest::Approx(std::hypot(6378137.0, 1000.0) - 6378137.0).epsilon(1e-6).scale(0));
   // 100 m up is 100 m of height, anywhere.
   const Geodetic up = app::enu_to_geodetic({52.2297, 21.0122, 110.0}, {0.0, 0.0, 100.0});
-  CHECK(up.lat_deg == doctest::Approx(52.2297).epsilon(1e-12));
-  CHECK(up.lon_deg == doctest::Approx(21.0122).epsilon(1e-12));
-  CHECK(up.h_m == doctest::Approx(210.0).epsilon(1e-9));
+  CHECK(up.lat_deg == doctest::Approx(52.2297).epsilon(1e-12).scale(0));
+  CHECK(up.lon_deg == doctest::Approx(21.0122).epsilon(1e-12).scale(0));
+  CHECK(up.h_m == doctest::Approx(210.0).epsilon(1e-9).scale(0));
   // 1 km north at 45°: the meridian radius M = a(1 − e²)/(1 − e² sin²φ)^1.5 = 6 367 381.8 m
   // gives Δφ ≈ 1000/M rad.
   const Geodetic north = app::enu_to_geodetic({45.0, 10.0, 0.0}, {0.0, 1000.0, 0.0});
-  CHECK((north.lat_deg - 45.0) * M_PI / 180.0 * 6367381.8 == doctest::Approx(1000.0).epsilon(1e-4));
-  CHECK(north.lon_deg == doctest::Approx(10.0).epsilon(1e-12));
+  CHECK((north.lat_deg - 45.0) * M_PI / 180.0 * 6367381.8 == doctest::Approx(1000.0).epsilon(1e-4).scale(0));
+  CHECK(north.lon_deg == doctest::Approx(10.0).epsilon(1e-12).scale(0));
   // Round trips, poles and the date line included.
   for (const Geodetic g : {Geodetic{89.9999, 120.0, 30.0}, Geodetic{-33.9, 179.9999, -20.0}, Geodetic{0.0, -180.0, 5.0}}) {
     const Geodetic back = app::ecef_to_geodetic(app::geodetic_to_ecef(g));
     CHECK(back.lat_deg == doctest::Approx(g.lat_deg).epsilon(1e-12));
     CHECK(std::abs(std::remainder(back.lon_deg - g.lon_deg, 360.0)) < 1e-9);
-    CHECK(back.h_m == doctest::Approx(g.h_m).epsilon(1e-6));
+    CHECK(back.h_m == doctest::Approx(g.h_m).epsilon(1e-6).scale(0));
   }
 }
 
@@ -207,7 +207,7 @@ TEST_CASE("process --mode hybrid takes the slope and start offset of the user's 
   // The offset converges to the user's (+0.1 m) within 3 cm; the distance within 3 %.
   CHECK(j["converged"].get<bool>());
   CHECK(std::abs(j["offset_m"].get<double>() - 0.1) <= 0.03);
-  CHECK(j["distance_m"].get<double>() == doctest::Approx(f.a_true_m).epsilon(0.03));
+  CHECK(j["distance_m"].get<double>() == doctest::Approx(f.a_true_m).epsilon(0.03).scale(0));
   // The stored row: mode, parameters, distance.
   auto db = storage::Database::open(f.db);
   REQUIRE(db);
@@ -220,7 +220,7 @@ TEST_CASE("process --mode hybrid takes the slope and start offset of the user's 
   CHECK(row.parameters["profile_id"] == profile);
   CHECK(row.parameters["slope_m_per_deg"].get<double>() == doctest::Approx(0.0288));
   REQUIRE(row.distance_m);
-  CHECK(*row.distance_m == doctest::Approx(j["distance_m"].get<double>()).epsilon(1e-6));
+  CHECK(*row.distance_m == doctest::Approx(j["distance_m"].get<double>()).epsilon(1e-6).scale(0));
   CHECK(row.metrics["command"] == "process");
 }
 
@@ -240,7 +240,7 @@ TEST_CASE("process --out: CSV, GeoJSON and GPX of the track; GeoJSON and GPX nee
   REQUIRE(rows > 100);
   // The last row's cumulative distance is the track's (horizontal, level corridor).
   const double csv_distance = std::stod(last.substr(last.rfind(',') + 1));
-  CHECK(csv_distance == doctest::Approx(f.a_true_m).epsilon(0.03));
+  CHECK(csv_distance == doctest::Approx(f.a_true_m).epsilon(0.03).scale(0));
 
   const std::string origin = " --origin 52.2297,21.0122,110";
   REQUIRE(run_stepcal("process" + walk + " --out " + geo + origin, f.db).exit_code == 0);
@@ -373,8 +373,8 @@ TEST_CASE("an interrupted walk and one whose device clocks restarted are process
                                            test::read_frames(f.walk_b + "/pocket.mtb", storage::Role::pocket, at)});
   const auto r = json_of(run_stepcal("process --walk " + std::to_string(restarted) + " --mode hybrid --json", f.db));
   CHECK(r["pocket"]["samples"] == pocket.frames.size());
-  CHECK(r["foot_distance_m"].get<double>() == doctest::Approx(full_walk["foot_distance_m"].get<double>()).epsilon(0.03));
-  CHECK(r["distance_m"].get<double>() == doctest::Approx(full_walk["foot_distance_m"].get<double>()).epsilon(0.05));
+  CHECK(r["foot_distance_m"].get<double>() == doctest::Approx(full_walk["foot_distance_m"].get<double>()).epsilon(0.03).scale(0));
+  CHECK(r["distance_m"].get<double>() == doctest::Approx(full_walk["foot_distance_m"].get<double>()).epsilon(0.05).scale(0));
   const auto text = run_stepcal("process --walk " + std::to_string(restarted) + " --mode hybrid", f.db);
   CHECK(text.out.find("the device clock restarted 1 time(s)") != std::string::npos);
 

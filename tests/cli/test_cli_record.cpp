@@ -176,8 +176,8 @@ TEST_CASE("record: a whole simulated walk, both roles, nothing lost, exported as
     CHECK(longest_ns >= 900'000'000);
   }
   // Both INS ran live: the corridor is 221 m.
-  CHECK(j["foot_distance_m"].get<double>() == doctest::Approx(221.3).epsilon(0.05));
-  CHECK(j["pocket_distance_m"].get<double>() == doctest::Approx(221.3).epsilon(0.10));
+  CHECK(j["foot_distance_m"].get<double>() == doctest::Approx(221.3).epsilon(0.05).scale(0));
+  CHECK(j["pocket_distance_m"].get<double>() == doctest::Approx(221.3).epsilon(0.10).scale(0));
   CHECK(j["calibration"]["mode"] == "offset");  // anna has no calibration yet
 
   const std::string out = lab.dir + "/export";
@@ -188,7 +188,7 @@ TEST_CASE("record: a whole simulated walk, both roles, nothing lost, exported as
   REQUIRE_MESSAGE(f.exit_code == 0, f.err);
   const json offline = json::parse(f.out);
   CHECK(offline["strides"].get<int>() == j["foot_strides"].get<int>());
-  CHECK(offline["distance_m"].get<double>() == doctest::Approx(j["foot_distance_m"].get<double>()).epsilon(1e-4));
+  CHECK(offline["distance_m"].get<double>() == doctest::Approx(j["foot_distance_m"].get<double>()).epsilon(1e-4).scale(0));
   for (const char* role : {"foot", "pocket"}) {
     CAPTURE(role);
     const Decoded d = decode_file(out + "/" + role + ".mtb");

@@ -176,7 +176,7 @@ TEST_CASE("import .mtb logs as a walk; export gives the same bytes back, readabl
   CHECK(show["roles"][0]["samples"].get<std::size_t>() == foot_msgs.size() - 2);  // all but Configuration, eMTS
   // About one chunk per second of device time, plus the header chunk.
   const double seconds = static_cast<double>(show["duration_ns"].get<std::int64_t>()) * 1e-9;
-  CHECK(show["roles"][0]["chunks"].get<double>() == doctest::Approx(seconds + 2).epsilon(0.1));
+  CHECK(show["roles"][0]["chunks"].get<double>() == doctest::Approx(seconds + 2).epsilon(0.1).scale(0));
   r = run("walks show " + std::to_string(id), db);
   CHECK(r.out.find("00B42A02") != std::string::npos);
 

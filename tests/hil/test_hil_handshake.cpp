@@ -66,7 +66,7 @@ TEST_CASE("hil: full handshake and configuration of a device that just powered u
   const double device_s = static_cast<double>(*b.t_device_ns - *a.t_device_ns) * 1e-9;
   const double host_s = static_cast<double>(b.t_host_ns - a.t_host_ns) * 1e-9;
   CHECK(device_s == doctest::Approx(static_cast<double>(log.packets.size() - 1) / 200.0));
-  CHECK(host_s == doctest::Approx(device_s).epsilon(0.2));
+  CHECK(host_s == doctest::Approx(device_s).epsilon(0.2).scale(0));
   s.stop();
   REQUIRE(device::run_until(io, 3000ms, [&] { return log.done(); }));
   CHECK_FALSE(log.last(SessionEventKind::stopped)->error.code);

@@ -234,7 +234,7 @@ TEST_CASE("alignment: roll and pitch from gravity, yaw given or from the magneto
   a = align(still, o, kG);
   REQUIRE(a.has_value());
   CHECK(a->yaw_from_mag);
-  CHECK(a->yaw_rad * nav::kDegPerRad == doctest::Approx(40.0).epsilon(1e-9));
+  CHECK(a->yaw_rad * nav::kDegPerRad == doctest::Approx(40.0).epsilon(1e-9).scale(0));
   CHECK(a->q_nb.angularDistance(q) < 1e-9);
 
   SUBCASE("an accelerometer in g is refused with the fix") {

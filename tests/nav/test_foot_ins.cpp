@@ -135,7 +135,7 @@ TEST_CASE("bad samples are refused with a named error; the filter goes on unharm
   const Run clean = run(w.samples);
   // The refused samples left no trace: the same strides as without them.
   CHECK(ins->summary().strides == clean.summary.strides);
-  CHECK(ins->summary().distance_m == doctest::Approx(clean.summary.distance_m).epsilon(1e-12));
+  CHECK(ins->summary().distance_m == doctest::Approx(clean.summary.distance_m).epsilon(1e-12).scale(0));
   CHECK(ins->push(w.samples.back()).error().code == nav::NavErrc::finished);
 }
 
@@ -247,7 +247,7 @@ TEST_CASE("repeated times, lost samples and a break are flagged; the break's str
   for (const auto& st : clean.strides) {
     if (st.end_ns < 39'500'000'000 || st.start_ns > 41'200'000'000) clean_away += st.length_m;
   }
-  CHECK(valid_away == doctest::Approx(clean_away).epsilon(0.02));
+  CHECK(valid_away == doctest::Approx(clean_away).epsilon(0.02).scale(0));
 }
 
 TEST_CASE("clipping is flagged and never turns into NaN; clipped impacts only cost a little") {
@@ -270,7 +270,7 @@ TEST_CASE("clipping is flagged and never turns into NaN; clipped impacts only co
     const double truth = true_distance(w.walk, w.samples.back().t_ns);
     std::printf("accelerometer clipped at %.0f g: %d strides, %.2f m (truth %.2f m), %d strides flagged\n", range_g,
                 r.summary.strides, r.summary.distance_m, truth, flagged);
-    if (range_g > 4.0) CHECK(r.summary.distance_m == doctest::Approx(truth).epsilon(0.03));
+    if (range_g > 4.0) CHECK(r.summary.distance_m == doctest::Approx(truth).epsilon(0.03).scale(0));
   }
 }
 
@@ -309,7 +309,7 @@ TEST_CASE("events: stances and strides alternate in time order; states for every
     if (i > 0) CHECK(r.strides[i].start_ns == r.strides[i - 1].end_ns);
   }
   const double truth = true_distance(w.walk, w.samples.back().t_ns);
-  CHECK(r.summary.distance_m == doctest::Approx(truth).epsilon(0.01));
+  CHECK(r.summary.distance_m == doctest::Approx(truth).epsilon(0.01).scale(0));
 }
 
 TEST_CASE("the RTS smoother makes the trajectory consistent with its velocities; strides stay") {
@@ -358,13 +358,13 @@ TEST_CASE("the 9-state filter and every detector navigate the walk") {
   const double truth = true_distance(w.walk, w.samples.back().t_ns);
   FootInsOptions o;
   o.filter.states = FilterStates::nine;
-  CHECK(run(w.samples, o).summary.distance_m == doctest::Approx(truth).epsilon(0.01));
+  CHECK(run(w.samples, o).summary.distance_m == doctest::Approx(truth).epsilon(0.01).scale(0));
   for (DetectorKind k : {DetectorKind::are, DetectorKind::mv, DetectorKind::mag}) {
     FootInsOptions d;
     d.detector.kind = k;
     const Run r = run(w.samples, d);
     CAPTURE(detector_kind_name(k));
-    CHECK(r.summary.distance_m == doctest::Approx(truth).epsilon(0.03));
+    CHECK(r.summary.distance_m == doctest::Approx(truth).epsilon(0.03).scale(0));
   }
 }
 

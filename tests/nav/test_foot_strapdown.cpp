@@ -57,12 +57,12 @@ Err integrate(const sim::ImuTrajectory& tr, std::int64_t t0, std::int64_t t1, do
 }  // namespace
 
 TEST_CASE("normal gravity matches the published WGS-84 values") {
-  CHECK(nav::normal_gravity_mps2(0.0, 0.0) == doctest::Approx(9.7803253359).epsilon(1e-10));
-  CHECK(nav::normal_gravity_mps2(90.0, 0.0) == doctest::Approx(9.8321849378).epsilon(1e-10));
-  CHECK(nav::normal_gravity_mps2(45.0, 0.0) == doctest::Approx(9.80620).epsilon(1e-5));
+  CHECK(nav::normal_gravity_mps2(0.0, 0.0) == doctest::Approx(9.7803253359).epsilon(1e-10).scale(0));
+  CHECK(nav::normal_gravity_mps2(90.0, 0.0) == doctest::Approx(9.8321849378).epsilon(1e-10).scale(0));
+  CHECK(nav::normal_gravity_mps2(45.0, 0.0) == doctest::Approx(9.80620).epsilon(1e-5).scale(0));
   // Free-air reduction: about −3.086e-6 m/s² per metre.
   CHECK(nav::normal_gravity_mps2(45.0, 1000.0) - nav::normal_gravity_mps2(45.0, 0.0) ==
-        doctest::Approx(-3.086e-3).epsilon(0.01));
+        doctest::Approx(-3.086e-3).epsilon(0.01).scale(0));
 }
 
 TEST_CASE("an IMU at rest stays exactly at rest for ten minutes") {

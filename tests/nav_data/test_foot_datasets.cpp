@@ -74,5 +74,5 @@ TEST_CASE("the other detectors and the 9-state filter also navigate the real wal
   const auto r = test::run_dataset(test::openshoe(), nine);
   std::printf("OpenShoe, 9 states: %d strides, path %.2f m, closure %.3f m\n", r.summary.strides, r.summary.distance_m,
               r.closure_m);
-  CHECK(r.summary.distance_m == doctest::Approx(78.0).epsilon(0.05));
+  CHECK(r.summary.distance_m == doctest::Approx(78.0).epsilon(0.05).scale(0));
 }

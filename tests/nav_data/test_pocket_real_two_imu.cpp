@@ -69,7 +69,7 @@ TEST_CASE("the pocket distance of a real walk with the universal model is near t
   const double d = run.modes[0].run->track.distance_m();
   MESSAGE("pocket (universal) " << d << " m, foot INS " << run.foot_distance_m.value_or(0) << " m, toe marker 7.49 m");
   // The universal line is nobody's own: ±10 % of the marker's 7.49 m (today +3.5 %).
-  CHECK(d == doctest::Approx(7.49).epsilon(0.10));
+  CHECK(d == doctest::Approx(7.49).epsilon(0.10).scale(0));
 }
 
 TEST_CASE("a real walk from standing: the leg that leads off swings from upright, the one that trails from behind") {
@@ -84,7 +84,7 @@ TEST_CASE("a real walk from standing: the leg that leads off swings from upright
   CHECK(nav::pocket::lead_off_reference(left.walk.cycles, 0, start) == 1);
   const double ratio = left.walk.strides[0].length_m / left.walk.strides[1].length_m;
   MESSAGE("left lead-off stride " << left.walk.strides[0].length_m << " m over the next " << left.walk.strides[1].length_m << " m");
-  CHECK(ratio == doctest::Approx(start.steps).epsilon(0.15));
+  CHECK(ratio == doctest::Approx(start.steps).epsilon(0.15).scale(0));
   const app::PocketRun right = analyse({"00B40C3C", "00B40C48", 6});
   REQUIRE_FALSE(right.walk.cycles.empty());
   CHECK(right.walk.cycles[0].first_of_bout);

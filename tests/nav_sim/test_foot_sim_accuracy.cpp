@@ -199,5 +199,5 @@ TEST_CASE("stairs, reported separately: strides found, lengths and height change
   CHECK(s.extra == 0);
   CHECK(rms_len <= 0.05);
   CHECK(rms_dz <= 0.03);
-  CHECK(s.climb_est == doctest::Approx(s.climb_true).epsilon(0.05));
+  CHECK(s.climb_est == doctest::Approx(s.climb_true).epsilon(0.05).scale(0));
 }

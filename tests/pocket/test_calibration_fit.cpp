@@ -44,17 +44,17 @@ TEST_CASE("Eq. 4–5: online (Welford), two-pass batch and the paper's raw-sum f
   REQUIRE(o);
   REQUIRE(b);
   REQUIRE(raw);
-  CHECK(o->slope == doctest::Approx(b->slope).epsilon(1e-12));
-  CHECK(o->offset == doctest::Approx(b->offset).epsilon(1e-12));
-  CHECK(b->slope == doctest::Approx(raw->slope).epsilon(1e-9));
-  CHECK(b->offset == doctest::Approx(raw->offset).epsilon(1e-9));
-  CHECK(o->r2 == doctest::Approx(b->r2).epsilon(1e-10));
-  CHECK(o->slope_se == doctest::Approx(b->slope_se).epsilon(1e-9));
-  CHECK(o->offset_se == doctest::Approx(b->offset_se).epsilon(1e-9));
+  CHECK(o->slope == doctest::Approx(b->slope).epsilon(1e-12).scale(0));
+  CHECK(o->offset == doctest::Approx(b->offset).epsilon(1e-12).scale(0));
+  CHECK(b->slope == doctest::Approx(raw->slope).epsilon(1e-9).scale(0));
+  CHECK(b->offset == doctest::Approx(raw->offset).epsilon(1e-9).scale(0));
+  CHECK(o->r2 == doctest::Approx(b->r2).epsilon(1e-10).scale(0));
+  CHECK(o->slope_se == doctest::Approx(b->slope_se).epsilon(1e-9).scale(0));
+  CHECK(o->offset_se == doctest::Approx(b->offset_se).epsilon(1e-9).scale(0));
   // The estimate is right and its standard errors are honest.
   CHECK(std::abs(b->slope - 0.0288) < 4.0 * b->slope_se);
   CHECK(std::abs(b->offset - 0.1) < 4.0 * b->offset_se);
-  CHECK(b->residual_sd == doctest::Approx(0.03).epsilon(0.15));
+  CHECK(b->residual_sd == doctest::Approx(0.03).epsilon(0.15).scale(0));
   CHECK(b->n == 300);
 }
 
@@ -73,8 +73,8 @@ TEST_CASE("the centred sums stay exact where the raw sums of Eq. 4–5 lose thei
   const auto b = cal::fit_line(d.x, d.y);
   REQUIRE(o);
   REQUIRE(b);
-  CHECK(o->slope == doctest::Approx(0.05).epsilon(0.01));
-  CHECK(b->slope == doctest::Approx(0.05).epsilon(0.01));
+  CHECK(o->slope == doctest::Approx(0.05).epsilon(0.01).scale(0));
+  CHECK(b->slope == doctest::Approx(0.05).epsilon(0.01).scale(0));
   // Plain double raw sums (what Eq. 4–5 computed naively gives) are far off here.
   double sx = 0, sy = 0, sxx = 0, sxy = 0;
   for (std::size_t i = 0; i < d.x.size(); ++i) {
@@ -109,9 +109,9 @@ TEST_CASE("Eq. 2 is the running mean of s_f − a·Δθ, online equal to batch")
   const auto batch = cal::offset_batch(d.x, d.y, 0.05, o);
   CHECK(e.rejected() == 0);
   CHECK(e.status().n == 200);
-  CHECK(e.status().offset_m == doctest::Approx(mean).epsilon(1e-12));
-  CHECK(batch.offset_m == doctest::Approx(mean).epsilon(1e-12));
-  CHECK(e.status().se_m == doctest::Approx(0.03 / std::sqrt(200.0)).epsilon(0.2));
+  CHECK(e.status().offset_m == doctest::Approx(mean).epsilon(1e-12).scale(0));
+  CHECK(batch.offset_m == doctest::Approx(mean).epsilon(1e-12).scale(0));
+  CHECK(e.status().se_m == doctest::Approx(0.03 / std::sqrt(200.0)).epsilon(0.2).scale(0));
 }
 
 TEST_CASE("one bad stride cannot move the estimates (outlier rule)") {
@@ -131,8 +131,8 @@ TEST_CASE("one bad stride cannot move the estimates (outlier rule)") {
       REQUIRE(batch.fit);
       CHECK(std::find(ids.begin(), ids.end(), static_cast<int>(bad)) != ids.end());
       CHECK_FALSE(batch.kept[bad]);
-      CHECK(online.estimate()->slope == doctest::Approx(clean.fit->slope).epsilon(0.01));
-      CHECK(batch.fit->slope == doctest::Approx(clean.fit->slope).epsilon(0.01));
+      CHECK(online.estimate()->slope == doctest::Approx(clean.fit->slope).epsilon(0.01).scale(0));
+      CHECK(batch.fit->slope == doctest::Approx(clean.fit->slope).epsilon(0.01).scale(0));
       // Without the rule the same stride moves the slope by far more.
       const auto plain = cal::fit_line(dd.x, dd.y);
       CHECK(std::abs(plain->slope - clean.fit->slope) > 5.0 * std::abs(batch.fit->slope - clean.fit->slope));
@@ -186,8 +186,8 @@ TEST_CASE("a full calibration without speed variety is untrustworthy, with the r
   CHECK(t3.advice.empty());
   CHECK(q3.n == 300);
   CHECK(q3.amplitude_p90_deg - q3.amplitude_p10_deg > 4.0);
-  CHECK(q3.r2 == doctest::Approx(f3->r2).epsilon(1e-9));
-  CHECK(q3.residual_rms_m == doctest::Approx(f3->residual_rms).epsilon(1e-9));
+  CHECK(q3.r2 == doctest::Approx(f3->r2).epsilon(1e-9).scale(0));
+  CHECK(q3.residual_rms_m == doctest::Approx(f3->residual_rms).epsilon(1e-9).scale(0));
 
   // Too few strides, and a slope no human has.
   const Data few(strides(0.05, -0.6, 12, 0.03, 7, 3.0));

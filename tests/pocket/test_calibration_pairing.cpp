@@ -138,7 +138,7 @@ TEST_CASE("full mode on a calibration walk: the fit once trustworthy, online equ
   const auto r = c->result();
   REQUIRE(r.trust);
   CHECK(r.trust->trustworthy);
-  CHECK(r.model.slope_m_per_deg == doctest::Approx(0.0288).epsilon(0.05));
+  CHECK(r.model.slope_m_per_deg == doctest::Approx(0.0288).epsilon(0.05).scale(0));
   CHECK(std::abs(r.model.offset_m - 0.1) < 0.05);
   CHECK(r.quality.n == 299);  // the bout start is excluded
   CHECK(r.quality.excluded.bout_start == 1);
@@ -151,8 +151,8 @@ TEST_CASE("full mode on a calibration walk: the fit once trustworthy, online equ
   }
   const auto batch = cal::full_fit_batch(x, y, o.outliers);
   REQUIRE(batch.fit);
-  CHECK(r.model.slope_m_per_deg == doctest::Approx(batch.fit->slope).epsilon(1e-9));
-  CHECK(r.model.offset_m == doctest::Approx(batch.fit->offset).epsilon(1e-9));
+  CHECK(r.model.slope_m_per_deg == doctest::Approx(batch.fit->slope).epsilon(1e-9).scale(0));
+  CHECK(r.model.offset_m == doctest::Approx(batch.fit->offset).epsilon(1e-9).scale(0));
   std::vector<cal::CalibrationEvent> ev;
   c->take_events(ev);
   int trusted = 0;
@@ -196,7 +196,7 @@ TEST_CASE("hybrid: Eq. 2 with the stored slope converges, freezes, and follows a
     if (const auto* d = std::get_if<cal::DriftDetected>(&e)) drift.push_back(*d);
   }
   REQUIRE(conv.size() == 2);  // at the start, and again after the shift
-  CHECK(conv[0].offset_m == doctest::Approx(0.1).epsilon(0.2));
+  CHECK(conv[0].offset_m == doctest::Approx(0.1).epsilon(0.2).scale(0));
   CHECK(std::abs(conv[0].offset_m - 0.1) < 0.02);
   CHECK(conv[0].t_ns < s.strides[60].end_ns);
   REQUIRE(drift.size() == 1);
@@ -238,7 +238,8 @@ TEST_CASE("offset mode runs Eq. 2 all walk long; universal and a stored full mod
   double mean_amp = 0.0;
   for (const auto& c : s.cycles) mean_amp += c.amplitude_deg / static_cast<double>(s.cycles.size());
   CHECK(off->result.model.slope_m_per_deg == pk::kUniversalSlopeMPerDeg);
-  CHECK(off->result.model.offset_m == doctest::Approx(0.1 + (0.0288 - 0.05) * mean_amp).epsilon(0.05));
+  // Within 10 cm: Eq. 2 averages the counted strides, mean_amp is over every cycle.
+  CHECK(std::abs(off->result.model.offset_m - (0.1 + (0.0288 - 0.05) * mean_amp)) < 0.10);
   CHECK(off->result.converged);
 
   o.mode = cal::Mode::universal;
@@ -259,7 +260,7 @@ TEST_CASE("offset mode runs Eq. 2 all walk long; universal and a stored full mod
   CHECK_FALSE(full->result.trust);  // nothing was calibrated
   double truth = 0.0;
   for (const auto& st : s.strides) truth += st.length_m;
-  CHECK(full->track.distance_m() == doctest::Approx(truth).epsilon(0.005));
+  CHECK(full->track.distance_m() == doctest::Approx(truth).epsilon(0.005).scale(0));
 }
 
 TEST_CASE("manual calibration: b = (D − a·ΣΔθ)/N over the level cycles") {

@@ -40,8 +40,8 @@ TEST_CASE("stair geometry: the medians of the mid-flight strides, up and down al
   const auto g = cal::stairs_from_foot(s, pk::StairsOptions{});
   REQUIRE(g);
   CHECK(g->strides == 10);
-  CHECK(g->stairs.riser_m == doctest::Approx(0.155).epsilon(0.01));
-  CHECK(g->stairs.tread_m == doctest::Approx(0.31).epsilon(0.01));
+  CHECK(g->stairs.riser_m == doctest::Approx(0.155).epsilon(0.01).scale(0));
+  CHECK(g->stairs.tread_m == doctest::Approx(0.31).epsilon(0.01).scale(0));
   CHECK(g->stairs.steps_per_cycle == 2);
 }
 
@@ -78,7 +78,7 @@ TEST_CASE("run_mode: modes with the foot climb by its stairs, unless the buildin
   const auto learned = cal::run_mode(walk, o);
   REQUIRE(learned);
   REQUIRE(learned->stairs_from_foot);
-  CHECK(learned->track.points().back().p_n.z() == doctest::Approx(2 * 2 * 0.19).epsilon(0.02));
+  CHECK(learned->track.points().back().p_n.z() == doctest::Approx(2 * 2 * 0.19).epsilon(0.02).scale(0));
   walk.stairs_from_foot = false;  // the user gave the building's stairs
   const auto given = cal::run_mode(walk, o);
   REQUIRE(given);

@@ -112,8 +112,8 @@ TEST_CASE("two clocks: the full calibration pairs and fits as on one clock (0, +
       }
       REQUIRE(two.result.trust);
       CHECK(two.result.trust->trustworthy);
-      CHECK(two.result.model.slope_m_per_deg == doctest::Approx(ref.result.model.slope_m_per_deg).epsilon(1e-12));
-      CHECK(two.result.model.offset_m == doctest::Approx(ref.result.model.offset_m).epsilon(1e-12));
+      CHECK(two.result.model.slope_m_per_deg == doctest::Approx(ref.result.model.slope_m_per_deg).epsilon(1e-12).scale(0));
+      CHECK(two.result.model.offset_m == doctest::Approx(ref.result.model.offset_m).epsilon(1e-12).scale(0));
     }
   }
 }
@@ -145,7 +145,7 @@ TEST_CASE("two clocks, online: hybrid re-pairs the walk once aligned and ends wh
     CHECK(two.result.clock_use == cal::ClockUse::aligned);
     CHECK(two.result.quality.pairing.pairs == ref.result.quality.pairing.pairs);
     CHECK(two.result.converged == ref.result.converged);
-    CHECK(two.result.model.offset_m == doctest::Approx(ref.result.model.offset_m).epsilon(1e-12));
+    CHECK(two.result.model.offset_m == doctest::Approx(ref.result.model.offset_m).epsilon(1e-12).scale(0));
 
     // The mode runner feeds both in time order of their own clocks, i.e. off by the
     // offset, and keeps the events from the re-pairing on: its model timeline (on the
@@ -160,7 +160,7 @@ TEST_CASE("two clocks, online: hybrid re-pairs the walk once aligned and ends wh
     CHECK(std::holds_alternative<cal::ClocksRealigned>(b->events.front()));
     CHECK(realigned(b->events) == 1);
     CHECK(b->result.quality.pairing.pairs == a->result.quality.pairing.pairs);
-    CHECK(b->track.distance_m() == doctest::Approx(a->track.distance_m()).epsilon(1e-12));
+    CHECK(b->track.distance_m() == doctest::Approx(a->track.distance_m()).epsilon(1e-12).scale(0));
   }
 }
 
@@ -255,6 +255,6 @@ TEST_CASE("two clocks through the simulated chain: the pocket IMU 2 s off and 50
   CHECK(b->result.quality.pairing.pairs == a->result.quality.pairing.pairs);
   REQUIRE(b->result.trust);
   CHECK(b->result.trust->trustworthy == a->result.trust->trustworthy);
-  CHECK(b->result.model.slope_m_per_deg == doctest::Approx(a->result.model.slope_m_per_deg).epsilon(1e-3));
+  CHECK(b->result.model.slope_m_per_deg == doctest::Approx(a->result.model.slope_m_per_deg).epsilon(1e-3).scale(0));
   CHECK(std::abs(b->result.model.offset_m - a->result.model.offset_m) < 0.002);
 }

@@ -77,7 +77,7 @@ TEST_CASE("the attitude filter levels from a wrong start while still, for any or
     // Start 20° off: the true "up" in b turned about a perpendicular axis.
     const Eigen::Vector3d up = f_b.normalized();
     f.initialize(Eigen::AngleAxisd(20.0 * kRadPerDeg, up.unitOrthogonal()) * f_b);
-    CHECK(angle_deg(f.up_b(), up) == doctest::Approx(20.0).epsilon(1e-6));
+    CHECK(angle_deg(f.up_b(), up) == doctest::Approx(20.0).epsilon(1e-6).scale(0));
     for (int i = 0; i < 1000; ++i) f.update(Eigen::Vector3d::Zero(), f_b, 0.01);  // 10 s at 100 Hz
     CHECK(angle_deg(f.up_b(), up) < 0.01);  // time constant 1 s: 20° · e^−10 ≈ 0.001°
   }
@@ -90,12 +90,12 @@ TEST_CASE("the attitude filter integrates rotation and leaves yaw to the gyro") 
   const Eigen::Vector3d w(0, 0, 90.0 * kRadPerDeg);
   for (int i = 0; i < 100; ++i) f.update(w, Eigen::Vector3d(0, 0, 9.81), 0.01);
   const auto e = stepcal::nav::euler_from_rotation(f.q_nb().toRotationMatrix());
-  CHECK(e.yaw == doctest::Approx(0.3 + 90.0 * kRadPerDeg).epsilon(1e-6));
+  CHECK(e.yaw == doctest::Approx(0.3 + 90.0 * kRadPerDeg).epsilon(1e-6).scale(0));
   CHECK(std::abs(e.roll) < 1e-9);
   CHECK(std::abs(e.pitch) < 1e-9);
   f.rotate_yaw(-0.3);
   CHECK(stepcal::nav::euler_from_rotation(f.q_nb().toRotationMatrix()).yaw ==
-        doctest::Approx(90.0 * kRadPerDeg).epsilon(1e-9));
+        doctest::Approx(90.0 * kRadPerDeg).epsilon(1e-9).scale(0));
 }
 
 TEST_CASE("walking accelerations do not tilt the thigh attitude; the adaptive weighting is what prevents it") {

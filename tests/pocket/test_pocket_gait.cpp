@@ -143,7 +143,7 @@ TEST_CASE("one gait cycle per stride with its amplitude and timing; stairs up an
   // one riser but counts as two.
   double peak = 0.0;
   for (const auto& c : r.cycles) peak = std::max(peak, c.p_n.z());
-  CHECK(peak == doctest::Approx(12 * 0.175).epsilon(0.2));
+  CHECK(peak == doctest::Approx(12 * 0.175).epsilon(0.2).scale(0));
   CHECK(std::abs(r.summary.p_n.z()) < 2 * 0.175 + 1e-9);
   // Still periods: the initial standing, the stop at A, the final standing.
   REQUIRE(r.stills.size() == 3);
@@ -172,7 +172,7 @@ TEST_CASE("sitting down, sitting, standing up and turning on the spot make no ga
     if (s.start_ns < walk->duration_ns() + 5'000'000'000) continue;
     if (s.posture == pk::Activity::sitting) {
       seated = true;
-      CHECK(s.pitch_deg == doctest::Approx(85.0).epsilon(0.05));
+      CHECK(s.pitch_deg == doctest::Approx(85.0).epsilon(0.05).scale(0));
       CHECK(s.end_ns - s.start_ns > 15'000'000'000);
     }
     if (s.posture == pk::Activity::standing && seated) stood_again = true;
@@ -198,7 +198,7 @@ TEST_CASE("the cycle detector's hysteresis: ripple is no cycle, implausible swin
           CHECK(c->amplitude_deg() > 20.0);
           CHECK(c->amplitude_deg() < 40.0);
         } else {
-          CHECK(c->amplitude_deg() == doctest::Approx(40.0).epsilon(0.01));
+          CHECK(c->amplitude_deg() == doctest::Approx(40.0).epsilon(0.01).scale(0));
         }
         CHECK(c->t_max_ns > c->t_min_ns);
       }

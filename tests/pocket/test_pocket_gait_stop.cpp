@@ -48,8 +48,8 @@ TEST_CASE("a last swing whose peak stays near the standing posture is confirmed 
   const auto c = w.det.flush_at_stop(w.t_ns);
   REQUIRE(c);
   CHECK(c->t_max_ns > before);
-  CHECK(c->pitch_max_deg == doctest::Approx(5.0).epsilon(0.02));
-  CHECK(c->pitch_min_deg == doctest::Approx(-15.0).epsilon(0.02));
+  CHECK(c->pitch_max_deg == doctest::Approx(5.0).epsilon(0.02).scale(0));
+  CHECK(c->pitch_min_deg == doctest::Approx(-15.0).epsilon(0.02).scale(0));
   CHECK_FALSE(w.det.flush_at_stop(w.t_ns));  // only once
 }
 
@@ -57,7 +57,7 @@ TEST_CASE("a stop confirms nothing when the last peak was already confirmed, or 
   Walk w;
   walk_then_stop(w, 6, 15.0);  // peak +15°: the drop to 0° confirms it
   REQUIRE(w.last);
-  CHECK(w.last->pitch_max_deg == doctest::Approx(15.0).epsilon(0.02));
+  CHECK(w.last->pitch_max_deg == doctest::Approx(15.0).epsilon(0.02).scale(0));
   CHECK_FALSE(w.det.flush_at_stop(w.t_ns));
   Walk standing;
   for (int k = 0; k < 300; ++k) standing.push(0.5 * std::sin(0.05 * k));  // sway only

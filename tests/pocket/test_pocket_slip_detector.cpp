@@ -62,7 +62,7 @@ TEST_CASE("a persistent step of the swing axis is a move, found five steady cycl
   REQUIRE(found.size() == 1);
   const pk::SlipDetection& m = found.front();
   CHECK(m.first_cycle_after == 40);
-  CHECK(m.change_deg == doctest::Approx(3.0).epsilon(0.1));
+  CHECK(m.change_deg == doctest::Approx(3.0).epsilon(0.1).scale(0));
   CHECK(m.threshold_deg >= 1.0);
   // It ran through cycle 39 or 40 (the step is at their boundary); its time there.
   REQUIRE(!m.affected.empty());
@@ -140,7 +140,7 @@ TEST_CASE("a cycle's own swing axis: the principal axis of its rate, signed like
     c.add((200.0 * std::sin(t) * axis + 10.0 * std::cos(3.0 * t) * other + Eigen::Vector3d(0, 0, 20.0)) * kRadPerDeg);
   }
   const Eigen::Vector3d found = c.principal_axis(-axis);
-  CHECK(found.dot(-axis) == doctest::Approx(1.0).epsilon(1e-6));
+  CHECK(found.dot(-axis) == doctest::Approx(1.0).epsilon(1e-6).scale(0));
   c.clear();
   CHECK(c.principal_axis(axis).isZero());  // too few samples
 }

@@ -68,7 +68,7 @@ TEST_CASE("vertical motion: level cycles rise by nothing, a climb by its height 
       } else if (t_end - walk0 > body.t_climb_s + 1.5 * kPeriodS) {
         // Fully climbing: 0.3 m/s over a period is 0.33 m.
         ++climbing_periods;
-        CHECK(*r == doctest::Approx(body.climb_mps * kPeriodS).epsilon(0.05));
+        CHECK(*r == doctest::Approx(body.climb_mps * kPeriodS).epsilon(0.05).scale(0));
       }
       ++next;
     }

@@ -46,6 +46,6 @@ TEST_CASE("typical walks at 2 and 3 km/h: every stride counted by both INS") {
     // No level foot stride climbs or drops a riser (lost packets in a swing once tilted
     // the foot INS by degrees and made the strides after them climb 0.1–0.3 m).
     CHECK(r.foot_match.level_as_stairs == 0);
-    CHECK(r.run.foot_distance_m.value_or(0.0) == doctest::Approx(r.rec.true_distance_m).epsilon(0.02));
+    CHECK(r.run.foot_distance_m.value_or(0.0) == doctest::Approx(r.rec.true_distance_m).epsilon(0.02).scale(0));
   }
 }

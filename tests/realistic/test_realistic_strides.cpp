@@ -52,7 +52,7 @@ void check_hybrid_distance(const test::RealisticRun& r) {
   const double d = hybrid->run->track.distance_m();
   std::printf("  hybrid: %.2f of %.2f m (%+.2f %%), lead-off factor %.3f (%d measured)\n", d, r.rec.true_distance_m,
               100.0 * (d / r.rec.true_distance_m - 1.0), hybrid->run->start.steps, hybrid->run->lead_offs_measured);
-  CHECK(d == doctest::Approx(r.rec.true_distance_m).epsilon(0.02));
+  CHECK(d == doctest::Approx(r.rec.true_distance_m).epsilon(0.02).scale(0));
   // The foot INS measured a lead-off before the offset froze (every seed here has one).
   CHECK(hybrid->run->lead_offs_measured >= 1);
 }
@@ -75,7 +75,7 @@ TEST_CASE("typical corridor walks: every stride has a gait cycle and a foot stri
     // Foot INS: the stride count exact, the distance within 1 %.
     CHECK(r.foot_match.all.found == r.foot_match.all.truth);
     CHECK(r.foot_match.extra == 0);
-    CHECK(r.run.foot_distance_m.value_or(0.0) == doctest::Approx(r.rec.true_distance_m).epsilon(0.01));
+    CHECK(r.run.foot_distance_m.value_or(0.0) == doctest::Approx(r.rec.true_distance_m).epsilon(0.01).scale(0));
   }
   CHECK(static_cast<double>(found) >= 0.99 * truth);
   CHECK(static_cast<double>(as_stairs) <= 0.005 * level);
@@ -140,7 +140,7 @@ TEST_CASE("a typical building walk: stairs found, level walking rarely taken for
   CHECK(median(level_swing) < 0.15);
   CHECK(median(down_swing) < 0.0);
   CHECK(r.foot_match.all.found == r.foot_match.all.truth);
-  CHECK(r.run.foot_distance_m.value_or(0.0) == doctest::Approx(r.rec.true_distance_m).epsilon(0.01));
+  CHECK(r.run.foot_distance_m.value_or(0.0) == doctest::Approx(r.rec.true_distance_m).epsilon(0.01).scale(0));
 }
 
 TEST_CASE("short walks from standing: 3 to 6 m, every stride counted, never 'no walking found'") {

@@ -172,8 +172,8 @@ TEST_CASE("thigh wobble: peak rotation and displacement as set, at the set frequ
   const double peak_disp = max_over(*tr, *base, hs, t_end, 100'000, [](const ImuTruth& a, const ImuTruth& b) {
     return (a.p_n - b.p_n).norm();
   });
-  CHECK(peak_angle / kDeg == doctest::Approx(k.angle_deg).epsilon(0.01));
-  CHECK(peak_disp * 1e3 == doctest::Approx(k.displacement_mm).epsilon(0.01));
+  CHECK(peak_angle / kDeg == doctest::Approx(k.angle_deg).epsilon(0.01).scale(0));
+  CHECK(peak_disp * 1e3 == doctest::Approx(k.displacement_mm).epsilon(0.01).scale(0));
 
   // Frequency from the zero crossings of the displacement along its direction.
   int crossings = 0;
@@ -190,7 +190,7 @@ TEST_CASE("thigh wobble: peak rotation and displacement as set, at the set frequ
   }
   REQUIRE(crossings >= 6);
   const double f = 0.5 * (crossings - 1) / (last - first);
-  CHECK(f == doctest::Approx(k.frequency_hz).epsilon(0.03));
+  CHECK(f == doctest::Approx(k.frequency_hz).epsilon(0.03).scale(0));
 
   // Before the first heel strike the base is untouched, bit for bit.
   for (std::int64_t t = 0; t < ev.heel_strikes_ns.front(); t += 37'000'000) CHECK(identical(tr->at(t), base->at(t)));
@@ -231,13 +231,13 @@ TEST_CASE("pocket drift: rate per minute of walking, no drift while stopped") {
   for (const auto& s : st->steps()) walking += s.t1 - s.t0;
   const std::int64_t t_end = ev.heel_strikes_ns.back() + 1;
   const double total = angle_between(base->at(t_end).q_nb, tr->at(t_end).q_nb);
-  CHECK(total / kDeg == doctest::Approx(k.rate_deg_per_min * walking / 60.0).epsilon(1e-9));
+  CHECK(total / kDeg == doctest::Approx(k.rate_deg_per_min * walking / 60.0).epsilon(1e-9).scale(0));
   // Walking time counted: every stride of 1.1 s except across the stop.
-  CHECK(walking == doctest::Approx(1.1 * static_cast<double>(ev.heel_strikes_ns.size() - 2)).epsilon(1e-6));
+  CHECK(walking == doctest::Approx(1.1 * static_cast<double>(ev.heel_strikes_ns.size() - 2)).epsilon(1e-6).scale(0));
   // During the stop the drift angle does not change.
   const double a25 = angle_between(base->at(25 * kSec).q_nb, tr->at(25 * kSec).q_nb);
   const double a35 = angle_between(base->at(35 * kSec).q_nb, tr->at(35 * kSec).q_nb);
-  CHECK(a25 == doctest::Approx(a35).epsilon(1e-12));
+  CHECK(a25 == doctest::Approx(a35).epsilon(1e-12).scale(0));
   CHECK(a25 > 0.0);
   // Before walking starts: exactly the base.
   CHECK(identical(tr->at(kSec / 2), base->at(kSec / 2)));
@@ -260,7 +260,7 @@ TEST_CASE("pocket slips: Poisson count, each a rotation of the reported angle wi
     const MountEvent& s = slips[i];
     CHECK(std::abs(s.angle_deg) >= k.angle_min_deg);
     CHECK(std::abs(s.angle_deg) <= k.angle_max_deg);
-    CHECK(static_cast<double>(s.end_ns - s.start_ns) * 1e-9 == doctest::Approx(k.duration_s).epsilon(1e-6));
+    CHECK(static_cast<double>(s.end_ns - s.start_ns) * 1e-9 == doctest::Approx(k.duration_s).epsilon(1e-6).scale(0));
     CHECK(s.axis_b.norm() == doctest::Approx(1.0));
     if (i > 0) CHECK(s.start_ns > slips[i - 1].end_ns);
     // Relative rotation (sensor side) just before and just after the slip.
@@ -272,7 +272,7 @@ TEST_CASE("pocket slips: Poisson count, each a rotation of the reported angle wi
     // Quick: the peak rate of a septic step is 35/16 × the mean rate.
     const double mean_rate = std::abs(s.angle_deg) * kDeg / k.duration_s;
     const double peak = tr->at((s.start_ns + s.end_ns) / 2).w_b.norm();
-    CHECK(peak == doctest::Approx(35.0 / 16.0 * mean_rate).epsilon(1e-6));
+    CHECK(peak == doctest::Approx(35.0 / 16.0 * mean_rate).epsilon(1e-6).scale(0));
     before = q1;
   }
 }
@@ -292,8 +292,8 @@ TEST_CASE("heel-strike transient: peak acceleration and rate as set, gone before
     const double peak_w = max_over(*tr, *base, hs, hs + 120'000'000, 20'000, [](const ImuTruth& a, const ImuTruth&) {
       return a.w_b.norm();
     });
-    CHECK(peak_a / kG == doctest::Approx(k.accel_g).epsilon(0.01));
-    CHECK(peak_w / kDeg == doctest::Approx(k.rate_dps).epsilon(0.01));
+    CHECK(peak_a / kG == doctest::Approx(k.accel_g).epsilon(0.01).scale(0));
+    CHECK(peak_w / kDeg == doctest::Approx(k.rate_dps).epsilon(0.01).scale(0));
     // Decays in tens of ms: 50 ms after the strike below 5 % of the peak.
     double late = 0.0;
     for (std::int64_t t = hs + 50'000'000; t < hs + 120'000'000; t += 100'000) {
@@ -361,8 +361,8 @@ TEST_CASE("stance micro-motion: documented peaks, zero mean over each stance, ex
     const double peak_w = max_over(*tr, *base, a, b, 100'000, [](const ImuTruth& x, const ImuTruth&) {
       return x.w_b.norm();
     });
-    CHECK(peak_d * 1e3 == doctest::Approx(k.displacement_mm).epsilon(0.005));
-    CHECK(peak_w / kDeg == doctest::Approx(k.rate_dps).epsilon(0.005));
+    CHECK(peak_d * 1e3 == doctest::Approx(k.displacement_mm).epsilon(0.005).scale(0));
+    CHECK(peak_w / kDeg == doctest::Approx(k.rate_dps).epsilon(0.005).scale(0));
     // Mean position over the stance (Simpson, 2000 intervals) is the walker's.
     const int n = 2000;
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();

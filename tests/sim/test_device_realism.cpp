@@ -118,7 +118,7 @@ TEST_CASE("device clock: its own tick grid, SampleTimeFine counts its ticks, sou
   const auto first = static_cast<std::int64_t>(*pk.front().sample_time_fine);
   const auto last = static_cast<std::int64_t>(*pk.back().sample_time_fine);
   const double walk_span_s = static_cast<double>(src.times.back() - src.times.front()) * 1e-9;
-  CHECK(static_cast<double>(last - first) * 1e-4 - walk_span_s == doctest::Approx(walk_span_s * 20e-6).epsilon(1e-3));
+  CHECK(static_cast<double>(last - first) * 1e-4 - walk_span_s == doctest::Approx(walk_span_s * 20e-6).epsilon(1e-3).scale(0));
 }
 
 TEST_CASE("two devices with their own clocks disagree about time as two real units do") {
@@ -145,9 +145,9 @@ TEST_CASE("two devices with their own clocks disagree about time as two real uni
   const double d0 = device_time_at(pa, sa.times, 10 * kS) - device_time_at(pb, sb.times, 10 * kS);
   const double d1 = device_time_at(pa, sa.times, 990 * kS) - device_time_at(pb, sb.times, 990 * kS);
   MESSAGE("clock disagreement: ", d0, " s at 10 s, ", d1, " s at 990 s");
-  CHECK(d0 == doctest::Approx(3.0 + 30e-6 * 10.0).epsilon(1e-4));
+  CHECK(d0 == doctest::Approx(3.0 + 30e-6 * 10.0).epsilon(1e-4).scale(0));
   // 30 ppm apart: 29.7 ms more after 980 s.
-  CHECK(d1 - d0 == doctest::Approx(30e-6 * 980.0).epsilon(0.02));
+  CHECK(d1 - d0 == doctest::Approx(30e-6 * 980.0).epsilon(0.02).scale(0));
   // Both packet streams keep their nominal count of packets per device second.
   CHECK(std::abs(static_cast<double>(pa.size()) - 100.0 * 1000.0 * (1 + 15e-6)) <= 2.0);
   CHECK(std::abs(static_cast<double>(pb.size()) - 100.0 * 1000.0 * (1 - 15e-6)) <= 2.0);
@@ -168,8 +168,8 @@ TEST_CASE("bursty loss: the documented loss rate and mean burst length") {
   const double rate = static_cast<double>(l.lost) / static_cast<double>(l.lost + l.sent);
   const double burst = static_cast<double>(l.lost) / static_cast<double>(l.bursts);
   MESSAGE("loss rate ", rate, ", mean burst ", burst, " packets over ", l.lost + l.sent, " packets");
-  CHECK(rate == doctest::Approx(c.faults.drop_probability).epsilon(0.15));
-  CHECK(burst == doctest::Approx(c.faults.drop_burst_mean_packets).epsilon(0.12));
+  CHECK(rate == doctest::Approx(c.faults.drop_probability).epsilon(0.15).scale(0));
+  CHECK(burst == doctest::Approx(c.faults.drop_burst_mean_packets).epsilon(0.12).scale(0));
 
   // Independent losses (mean burst 1) are the drop_probability fault as before: bursts of
   // 1/(1 − p) on average.
@@ -198,7 +198,7 @@ TEST_CASE("Temperature output follows the warm-up; constant when it is off") {
   for (std::size_t i : {std::size_t{0}, std::size_t{599}, std::size_t{1198}}) {
     const double t = static_cast<double>(src.times[i]) * 1e-9;
     const double expect = r.temp_start_c + r.temp_rise_k * (1.0 - std::exp(-t / r.temp_tau_s));
-    CHECK(pk[i].temperature_c->v[0] == doctest::Approx(expect).epsilon(1e-6));  // float32
+    CHECK(pk[i].temperature_c->v[0] == doctest::Approx(expect).epsilon(1e-6).scale(0));  // float32
   }
   // After two time constants the sensor has warmed by ΔT·(1 − e⁻²) = 7.8 K.
   CHECK(pk[1198].temperature_c->v[0] - pk[0].temperature_c->v[0] > 7.5);
@@ -234,7 +234,7 @@ TEST_CASE("apply(): off changes nothing, each device its own clock, knobs indepe
     apply(t, x, i);
     s2 += x.clock_drift_ppm * x.clock_drift_ppm;
   }
-  CHECK(std::sqrt(s2 / 2000.0) == doctest::Approx(t.clock_drift_sigma_ppm).epsilon(0.06));
+  CHECK(std::sqrt(s2 / 2000.0) == doctest::Approx(t.clock_drift_sigma_ppm).epsilon(0.06).scale(0));
 
   // Switching the offset off leaves the drift draw (and the loss settings) as they were.
   SensorRealism no_offset = t;

@@ -179,16 +179,16 @@ class ConstantRate final : public ImuTrajectory {
 }  // namespace
 
 TEST_CASE("normal gravity: WGS-84 values and Munich") {
-  CHECK(normal_gravity_mps2(0.0, 0.0) == doctest::Approx(9.7803253359).epsilon(1e-12));
-  CHECK(normal_gravity_mps2(90.0, 0.0) == doctest::Approx(9.8321849378).epsilon(1e-10));
-  CHECK(normal_gravity_mps2(45.0, 0.0) == doctest::Approx(9.806197769).epsilon(1e-9));
+  CHECK(normal_gravity_mps2(0.0, 0.0) == doctest::Approx(9.7803253359).epsilon(1e-12).scale(0));
+  CHECK(normal_gravity_mps2(90.0, 0.0) == doctest::Approx(9.8321849378).epsilon(1e-10).scale(0));
+  CHECK(normal_gravity_mps2(45.0, 0.0) == doctest::Approx(9.806197769).epsilon(1e-9).scale(0));
   // Free-air gradient ≈ −0.3086 mGal/m.
   const double grad = (normal_gravity_mps2(48.137, 100.0) - normal_gravity_mps2(48.137, 0.0)) / 100.0;
-  CHECK(grad == doctest::Approx(-3.086e-6).epsilon(0.01));
+  CHECK(grad == doctest::Approx(-3.086e-6).epsilon(0.01).scale(0));
   // Munich, 500 m: about 9.807 (PTB's gravity zone for Munich: 9.807 m/s²).
   const ImuErrorModel m = ImuErrorModel::mtw();
   MESSAGE("g(48.137 N, 500 m) = " << m.gravity_mps2());
-  CHECK(m.gravity_mps2() == doctest::Approx(9.8075).epsilon(1e-4));
+  CHECK(m.gravity_mps2() == doctest::Approx(9.8075).epsilon(1e-4).scale(0));
   CHECK(m.gravity_n().z() == -m.gravity_mps2());
   ImuErrorModel o = m;
   o.gravity_override_mps2 = kStandardGravity;
@@ -355,9 +355,9 @@ TEST_CASE("white noise: std of a still recording is density·sqrt(rate)") {
                  << m.gyr.noise_density * sr / kDeg << "), acc std " << sa.std.transpose() << " (expected "
                  << m.acc.noise_density * sr << ")");
     for (int i = 0; i < 3; ++i) {
-      CHECK(sg.std[i] == doctest::Approx(m.gyr.noise_density * sr).epsilon(0.05));
-      CHECK(sa.std[i] == doctest::Approx(m.acc.noise_density * sr).epsilon(0.05));
-      CHECK(sm.std[i] == doctest::Approx(m.mag.noise_density * sr).epsilon(0.05));
+      CHECK(sg.std[i] == doctest::Approx(m.gyr.noise_density * sr).epsilon(0.05).scale(0));
+      CHECK(sa.std[i] == doctest::Approx(m.acc.noise_density * sr).epsilon(0.05).scale(0));
+      CHECK(sm.std[i] == doctest::Approx(m.mag.noise_density * sr).epsilon(0.05).scale(0));
       CHECK(std::abs(sg.mean[i]) < 4 * m.gyr.noise_density * sr / std::sqrt(n));
     }
     CHECK(std::abs(sa.mean.norm() - m.gravity_mps2()) < 1e-3);
@@ -377,15 +377,15 @@ TEST_CASE("constant bias and scale factor are applied as configured") {
   const double g = m.gravity_mps2();
   for (int k = 1; k <= 100; ++k) {
     const ImuSample s = imu.measure(k * 10'000'000LL, 10'000'000LL);
-    CHECK(s.gyr_radps.x() == doctest::Approx(0.01).epsilon(1e-9));
-    CHECK(s.gyr_radps.y() == doctest::Approx(-0.02).epsilon(1e-9));
-    CHECK(s.gyr_radps.z() == doctest::Approx(1.02 * w + 0.03).epsilon(1e-9));
-    CHECK(s.acc_mps2.x() == doctest::Approx(0.1).epsilon(1e-9));
-    CHECK(s.acc_mps2.y() == doctest::Approx(-0.2).epsilon(1e-9));
-    CHECK(s.acc_mps2.z() == doctest::Approx(0.99 * g + 0.3).epsilon(1e-9));
+    CHECK(s.gyr_radps.x() == doctest::Approx(0.01).epsilon(1e-9).scale(0));
+    CHECK(s.gyr_radps.y() == doctest::Approx(-0.02).epsilon(1e-9).scale(0));
+    CHECK(s.gyr_radps.z() == doctest::Approx(1.02 * w + 0.03).epsilon(1e-9).scale(0));
+    CHECK(s.acc_mps2.x() == doctest::Approx(0.1).epsilon(1e-9).scale(0));
+    CHECK(s.acc_mps2.y() == doctest::Approx(-0.2).epsilon(1e-9).scale(0));
+    CHECK(s.acc_mps2.z() == doctest::Approx(0.99 * g + 0.3).epsilon(1e-9).scale(0));
     // delta_q integrates the measured rate: the spin angle over 10 ms is scaled too.
     const Eigen::AngleAxisd aa(s.delta_q);
-    CHECK(aa.angle() == doctest::Approx(Vector3d(0.01, -0.02, 1.02 * w + 0.03).norm() * 0.01).epsilon(1e-6));
+    CHECK(aa.angle() == doctest::Approx(Vector3d(0.01, -0.02, 1.02 * w + 0.03).norm() * 0.01).epsilon(1e-6).scale(0));
   }
   // Drawn realisation: turn-on bias and scale factor with the configured σ over many seeds.
   ImuErrorModel d = ImuErrorModel::ideal();
@@ -402,10 +402,10 @@ TEST_CASE("constant bias and scale factor are applied as configured") {
     off += x.acc_sensitivity()(0, 1) * x.acc_sensitivity()(0, 1);
   }
   for (int i = 0; i < 3; ++i) {
-    CHECK(stats(biases).std[i] == doctest::Approx(0.1 * kDeg).epsilon(0.15));
-    CHECK(stats(scales).std[i] == doctest::Approx(1e-3).epsilon(0.15));
+    CHECK(stats(biases).std[i] == doctest::Approx(0.1 * kDeg).epsilon(0.15).scale(0));
+    CHECK(stats(scales).std[i] == doctest::Approx(1e-3).epsilon(0.15).scale(0));
   }
-  CHECK(std::sqrt(off / 400) == doctest::Approx(0.1 * kDeg).epsilon(0.15));
+  CHECK(std::sqrt(off / 400) == doctest::Approx(0.1 * kDeg).epsilon(0.15).scale(0));
 }
 
 TEST_CASE("in-run bias: random walk and Gauss–Markov statistics") {
@@ -437,10 +437,10 @@ TEST_CASE("in-run bias: random walk and Gauss–Markov statistics") {
     prev_gm = ba;
   }
   for (int i = 0; i < 3; ++i) {
-    CHECK(stats(steps).std[i] == doctest::Approx(1e-3).epsilon(0.08));
-    CHECK(stats(gm).std[i] == doctest::Approx(0.05).epsilon(0.25));
+    CHECK(stats(steps).std[i] == doctest::Approx(1e-3).epsilon(0.08).scale(0));
+    CHECK(stats(gm).std[i] == doctest::Approx(0.05).epsilon(0.25).scale(0));
   }
-  CHECK(lag / var == doctest::Approx(std::exp(-1.0 / 20.0)).epsilon(0.03));
+  CHECK(lag / var == doctest::Approx(std::exp(-1.0 / 20.0)).epsilon(0.03).scale(0));
 }
 
 TEST_CASE("saturation clips at the range and flags the sample") {
@@ -462,10 +462,10 @@ TEST_CASE("saturation clips at the range and flags the sample") {
   for (int k = 1; k <= 200; ++k) {
     const ImuSample s = imu.measure(k * 10'000'000LL, 10'000'000LL);
     CHECK(s.gyr_clipped);
-    CHECK(s.gyr_radps.z() == doctest::Approx(-2000.0 * kDeg).epsilon(1e-12));
+    CHECK(s.gyr_radps.z() == doctest::Approx(-2000.0 * kDeg).epsilon(1e-12).scale(0));
     CHECK(s.gyr_radps.cwiseAbs().maxCoeff() <= m.gyr.range);
     CHECK(s.acc_mps2.cwiseAbs().maxCoeff() <= m.acc.range);
-    CHECK(std::abs(Eigen::AngleAxisd(s.delta_q).angle()) == doctest::Approx(2000.0 * kDeg * 0.01).epsilon(1e-9));
+    CHECK(std::abs(Eigen::AngleAxisd(s.delta_q).angle()) == doctest::Approx(2000.0 * kDeg * 0.01).epsilon(1e-9).scale(0));
     acc_flags += s.acc_clipped ? 1 : 0;
   }
   // The x acceleration (25 g amplitude, in a frame spinning about z) exceeds 16 g part of the time.
@@ -481,33 +481,33 @@ TEST_CASE("quantisation: internal samples are rounded to the LSB") {
   m.acc.lsb = 0.25;
   SimulatedImu imu(still, m, 1);
   const ImuSample s = imu.measure(10'000'000, 10'000'000);
-  CHECK(s.gyr_radps.x() == doctest::Approx(0.10).epsilon(1e-12));
-  CHECK(s.gyr_radps.y() == doctest::Approx(-0.05).epsilon(1e-12));
+  CHECK(s.gyr_radps.x() == doctest::Approx(0.10).epsilon(1e-12).scale(0));
+  CHECK(s.gyr_radps.y() == doctest::Approx(-0.05).epsilon(1e-12).scale(0));
   CHECK(s.gyr_radps.z() == 0.0);
   const double g = m.gravity_mps2();
-  CHECK(s.acc_mps2.z() == doctest::Approx(0.25 * std::round(g / 0.25)).epsilon(1e-12));
+  CHECK(s.acc_mps2.z() == doctest::Approx(0.25 * std::round(g / 0.25)).epsilon(1e-12).scale(0));
   // With noise the quantisation is dithered: the mean recovers a sub-LSB bias.
   ImuErrorModel n = m;
   n.gyr.noise_density = 0.002;  // σ = 0.063 rad/s per 1 ms internal sample > LSB
   SimulatedImu noisy(still, n, 2);
   Vector3d sum = Vector3d::Zero();
   for (int k = 1; k <= 1000; ++k) sum += noisy.measure(k * 10'000'000LL, 10'000'000LL).gyr_radps;
-  CHECK(sum.x() / 1000 == doctest::Approx(0.123).epsilon(0.05));
+  CHECK(sum.x() / 1000 == doctest::Approx(0.123).epsilon(0.05).scale(0));
 }
 
 TEST_CASE("magnetometer: unit norm, inclination and declination of the local field; dipoles") {
   const ImuErrorModel m = ImuErrorModel::ideal();
   const Vector3d e = m.earth_field_n();
-  CHECK(e.norm() == doctest::Approx(1.0).epsilon(1e-12));
-  CHECK(std::asin(-e.z()) / kDeg == doctest::Approx(64.39).epsilon(1e-9));
-  CHECK(std::atan2(e.x(), e.y()) / kDeg == doctest::Approx(4.20).epsilon(1e-9));
+  CHECK(e.norm() == doctest::Approx(1.0).epsilon(1e-12).scale(0));
+  CHECK(std::asin(-e.z()) / kDeg == doctest::Approx(64.39).epsilon(1e-9).scale(0));
+  CHECK(std::atan2(e.x(), e.y()) / kDeg == doctest::Approx(4.20).epsilon(1e-9).scale(0));
   const Quaterniond q(Eigen::AngleAxisd(2.0, Vector3d(0.3, -1.0, 0.5).normalized()));
   const StillTrajectory still(q);
   SimulatedImu imu(still, m, 1);
   const ImuSample s = imu.measure(10'000'000, 10'000'000);
-  CHECK(s.mag_au.norm() == doctest::Approx(1.0).epsilon(1e-12));
+  CHECK(s.mag_au.norm() == doctest::Approx(1.0).epsilon(1e-12).scale(0));
   const Vector3d up_b = s.acc_mps2.normalized();  // specific force points up when still
-  CHECK(std::asin(-s.mag_au.dot(up_b)) / kDeg == doctest::Approx(64.39).epsilon(1e-9));
+  CHECK(std::asin(-s.mag_au.dot(up_b)) / kDeg == doctest::Approx(64.39).epsilon(1e-9).scale(0));
   CHECK((q * s.mag_au - e).norm() < 1e-12);
 
   // A dipole 0.5 m below, moment along +z: on the axis B = μ0/4π · 2m / r³.
@@ -516,7 +516,7 @@ TEST_CASE("magnetometer: unit norm, inclination and declination of the local fie
   const Vector3d field = d.magnetic_field_n(Vector3d::Zero());
   const double expected = 1e-7 * 2.0 * 2.0 / 0.125 / (d.mag_total_uT * 1e-6);
   CHECK((field - e).x() == doctest::Approx(0.0));
-  CHECK((field - e).z() == doctest::Approx(expected).epsilon(1e-12));
+  CHECK((field - e).z() == doctest::Approx(expected).epsilon(1e-12).scale(0));
   // Far away the disturbance vanishes; next to it the field stays finite.
   CHECK((d.magnetic_field_n(Vector3d(30, 0, 0)) - e).norm() < 1e-5);
   CHECK(std::isfinite(d.magnetic_field_n(Vector3d(0, 0, -0.5)).norm()));
@@ -534,7 +534,7 @@ TEST_CASE("Earth rotation: a still IMU senses ω_ie and the increments stay cons
   const ImuSample s = imu.measure(10'000'000, 10'000'000);
   const Vector3d w_b = q.conjugate() * m.earth_rate_n();
   CHECK((s.gyr_radps - w_b).norm() < 1e-12);  // rounding of 1 ms quaternion increments
-  CHECK(m.earth_rate_n().norm() * 3600 / kDeg == doctest::Approx(15.04).epsilon(1e-3));
+  CHECK(m.earth_rate_n().norm() * 3600 / kDeg == doctest::Approx(15.04).epsilon(1e-3).scale(0));
   CHECK((s.acc_mps2 - q.conjugate() * (-m.gravity_n())).norm() < 1e-12);
   CHECK((Eigen::AngleAxisd(s.delta_q).angle() - m.earth_rate_n().norm() * 0.01) < 1e-15);
   // The mtw model has it on; ideal has it off.
@@ -584,7 +584,7 @@ TEST_CASE("mtw preset: values, description, and a still recording looks like an 
     CHECK_FALSE(s.acc_clipped);
   }
   const Stats sg = stats(g);
-  for (int i = 0; i < 3; ++i) CHECK(sg.std[i] / kDeg == doctest::Approx(0.1).epsilon(0.1));
+  for (int i = 0; i < 3; ++i) CHECK(sg.std[i] / kDeg == doctest::Approx(0.1).epsilon(0.1).scale(0));
   CHECK(std::abs(acc.norm() / 1000 - m.gravity_mps2()) < 0.1);
   CHECK(std::abs(mag.norm() / 1000 - 1.0) < 0.05);
   CHECK((sg.mean - imu.gyr_bias() - imu.gyr_sensitivity() * m.earth_rate_n()).norm() < 5e-4);

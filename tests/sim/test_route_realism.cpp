@@ -375,7 +375,7 @@ TEST_CASE("pauses alone: rate per 100 m of straight, durations, away from ground
     CHECK_MESSAGE(n <= 1.1 * expected, name << ": " << n << " vs " << expected);
     CHECK(*std::min_element(dur.begin(), dur.end()) >= 1.0);
     CHECK(*std::max_element(dur.begin(), dur.end()) <= 5.0);
-    CHECK(mean(dur) == doctest::Approx(3.0).epsilon(0.1));
+    CHECK(mean(dur) == doctest::Approx(3.0).epsilon(0.1).scale(0));
   }
 }
 
@@ -407,7 +407,7 @@ TEST_CASE("doors alone: slower before each door, a share stopped to open") {
   }
   CHECK(zones > 100);  // one slow zone per door
   const double share = static_cast<double>(opened) / zones;
-  CHECK(share == doctest::Approx(0.3).epsilon(0.35));
+  CHECK(share == doctest::Approx(0.3).epsilon(0.35).scale(0));
 }
 
 TEST_CASE("turn slowing alone: the approach and the turn at the factor") {
@@ -464,8 +464,8 @@ TEST_CASE("speed variation alone: one speed per straight, spread cv, within the 
       }
     }
   }
-  CHECK(stddev(f) == doctest::Approx(0.03).epsilon(0.15));
-  CHECK(mean(f) == doctest::Approx(1.0).epsilon(0.01));
+  CHECK(stddev(f) == doctest::Approx(0.03).epsilon(0.15).scale(0));
+  CHECK(mean(f) == doctest::Approx(1.0).epsilon(0.01).scale(0));
   // A timed schedule is left to itself.
   const Route cal = builtin("calibration");
   const RealizedRoute oc = realize(cal, k, 1);

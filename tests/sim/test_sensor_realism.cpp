@@ -86,7 +86,7 @@ TEST_CASE("warm-up: the bias changes by k·ΔT·(1 − e^(−t/τ)), k drawn wit
   apply(r, m);
   CHECK(m.temperature.at(0) == r.temp_start_c);
   CHECK(m.temperature.at(static_cast<std::int64_t>(r.temp_tau_s) * kS) ==
-        doctest::Approx(r.temp_start_c + r.temp_rise_k * (1.0 - std::exp(-1.0))).epsilon(1e-12));
+        doctest::Approx(r.temp_start_c + r.temp_rise_k * (1.0 - std::exp(-1.0))).epsilon(1e-12).scale(0));
 
   StillTrajectory still(Eigen::Quaterniond::Identity(), Eigen::Vector3d::Zero(), 4 * 3600 * kS);
   SimulatedImu imu(still, m, 11, 1);
@@ -98,9 +98,9 @@ TEST_CASE("warm-up: the bias changes by k·ΔT·(1 − e^(−t/τ)), k drawn wit
   const double dT_end = m.temperature.at(3600 * kS) - r.temp_start_c;
   CHECK(dT_end == doctest::Approx(r.temp_rise_k * (1.0 - std::exp(-6.0))));
   for (int i = 0; i < 3; ++i) {
-    CHECK(g0[i] == doctest::Approx(k[i] * dT_start).epsilon(1e-9));
-    CHECK(g1[i] - g0[i] == doctest::Approx(k[i] * (dT_end - dT_start)).epsilon(1e-9));
-    CHECK(imu.acc_temperature_bias()[i] == doctest::Approx(ka[i] * dT_end).epsilon(1e-12));
+    CHECK(g0[i] == doctest::Approx(k[i] * dT_start).epsilon(1e-9).scale(0));
+    CHECK(g1[i] - g0[i] == doctest::Approx(k[i] * (dT_end - dT_start)).epsilon(1e-9).scale(0));
+    CHECK(imu.acc_temperature_bias()[i] == doctest::Approx(ka[i] * dT_end).epsilon(1e-12).scale(0));
   }
 
   // σ of the drawn coefficients over many seeds: 0.005 °/s/K and 0.2 mg/K (typical), so the
@@ -119,8 +119,8 @@ TEST_CASE("warm-up: the bias changes by k·ΔT·(1 − e^(−t/τ)), k drawn wit
   const double sigma_g_dps = std::sqrt(sg / n) / kDegR;
   const double sigma_a_mg = std::sqrt(sa / n) / (1e-3 * kStandardGravity);
   MESSAGE("tempco sigma: gyro ", sigma_g_dps, " deg/s/K, accel ", sigma_a_mg, " mg/K");
-  CHECK(sigma_g_dps == doctest::Approx(r.gyr_bias_tempco_sigma_dps_per_k).epsilon(0.08));
-  CHECK(sigma_a_mg == doctest::Approx(r.acc_bias_tempco_sigma_mg_per_k).epsilon(0.08));
+  CHECK(sigma_g_dps == doctest::Approx(r.gyr_bias_tempco_sigma_dps_per_k).epsilon(0.08).scale(0));
+  CHECK(sigma_a_mg == doctest::Approx(r.acc_bias_tempco_sigma_mg_per_k).epsilon(0.08).scale(0));
 }
 
 TEST_CASE("g-sensitivity: gyro error G·f under 1 g with the documented σ") {
@@ -136,7 +136,7 @@ TEST_CASE("g-sensitivity: gyro error G·f under 1 g with the documented σ") {
     const Eigen::Vector3d w = gyr_at(imu, 10 * kMs);
     const Eigen::Vector3d expect = imu.gyr_g_sensitivity().col(2) * g;
     for (int i = 0; i < 3; ++i) {
-      REQUIRE(w[i] == doctest::Approx(expect[i]).epsilon(1e-9));
+      REQUIRE(w[i] == doctest::Approx(expect[i]).epsilon(1e-9).scale(0));
       s2 += w[i] * w[i];
       ++n;
     }
@@ -144,7 +144,7 @@ TEST_CASE("g-sensitivity: gyro error G·f under 1 g with the documented σ") {
   // Per axis, under 1 g: σ = 0.015 °/s (typical; ADIS16445-class calibrated IMU).
   const double sigma_dps = std::sqrt(s2 / n) / kDegR * (kStandardGravity / g);
   MESSAGE("gyro error under 1 g: ", sigma_dps, " deg/s (1 sigma per axis)");
-  CHECK(sigma_dps == doctest::Approx(SensorRealism::typical().gyr_g_sensitivity_sigma_dps_per_g).epsilon(0.1));
+  CHECK(sigma_dps == doctest::Approx(SensorRealism::typical().gyr_g_sensitivity_sigma_dps_per_g).epsilon(0.1).scale(0));
 
   // Turned upside down the error changes sign (linear in f).
   const Eigen::Quaterniond flip(Eigen::AngleAxisd(3.141592653589793, Eigen::Vector3d::UnitX()));
@@ -153,7 +153,7 @@ TEST_CASE("g-sensitivity: gyro error G·f under 1 g with the documented σ") {
   SimulatedImu down_imu(down, m, 3, 1);
   const Eigen::Vector3d wu = gyr_at(up_imu, 10 * kMs);
   const Eigen::Vector3d wd = gyr_at(down_imu, 10 * kMs);
-  for (int i = 0; i < 3; ++i) CHECK(wd[i] == doctest::Approx(-wu[i]).epsilon(1e-9));
+  for (int i = 0; i < 3; ++i) CHECK(wd[i] == doctest::Approx(-wu[i]).epsilon(1e-9).scale(0));
 }
 
 TEST_CASE("switching one effect off leaves the other effects' draws and the rest unchanged") {
@@ -197,8 +197,8 @@ TEST_CASE("switching one effect off leaves the other effects' draws and the rest
     const ImuSample y = q.measure(t, 10 * kMs);
     const double dT = i_both.temperature.at(t) - i_both.bias_temp_ref_c;
     for (int i = 0; i < 3; ++i) {
-      CHECK(x.gyr_radps[i] - y.gyr_radps[i] == doctest::Approx(p.gyr_bias_tempco()[i] * dT).epsilon(1e-9));
-      CHECK(x.acc_mps2[i] - y.acc_mps2[i] == doctest::Approx(p.acc_bias_tempco()[i] * dT).epsilon(1e-9));
+      CHECK(x.gyr_radps[i] - y.gyr_radps[i] == doctest::Approx(p.gyr_bias_tempco()[i] * dT).epsilon(1e-9).scale(0));
+      CHECK(x.acc_mps2[i] - y.acc_mps2[i] == doctest::Approx(p.acc_bias_tempco()[i] * dT).epsilon(1e-6).scale(0));
     }
   }
 }
@@ -237,7 +237,7 @@ TEST_CASE("indoor magnetic field: the documented deviation along a corridor walk
             " max ", st.max_deviation_uT, " uT; |B| std ", st.magnitude_std_uT, " max dev ", st.magnitude_max_dev_uT,
             " uT; heading dev rms ", st.rms_heading_dev_deg, " max ", st.max_heading_dev_deg, " deg; inclination rms ",
             st.rms_inclination_dev_deg, " deg");
-    CHECK(st.rms_deviation_uT == doctest::Approx(r.mag_disturbance_rms_uT).epsilon(1e-9));
+    CHECK(st.rms_deviation_uT == doctest::Approx(r.mag_disturbance_rms_uT).epsilon(1e-9).scale(0));
     // Field-magnitude spread: of the order of the published indoor values (room centres
     // 1.2 µT, corners 2.6 µT SD; up to ±10 µT), a fraction of the vector RMS.
     CHECK(st.magnitude_std_uT > 0.2 * r.mag_disturbance_rms_uT);

@@ -485,8 +485,8 @@ TEST_CASE("SetOutputConfiguration honoured: items, rates, precision and frame bi
       // midpoint value).
       const double t = static_cast<double>(*p.sample_time_fine) * 1e-4;
       const double mean = (TestSource::acc(t - 0.001)[0] + TestSource::acc(t - 0.003)[0]) / 2;
-      CHECK(p.acc_mps2->v[0] == doctest::Approx(mean).epsilon(1e-4));
-      CHECK(p.acc_mps2->v[2] == doctest::Approx(9.81).epsilon(1e-5));
+      CHECK(p.acc_mps2->v[0] == doctest::Approx(mean).epsilon(1e-4).scale(0));
+      CHECK(p.acc_mps2->v[2] == doctest::Approx(9.81).epsilon(1e-5).scale(0));
     }
     if (p.gyr_radps) CHECK(p.gyr_radps->precision == xbus::Precision::float64);
     if (p.quaternion) {
@@ -496,9 +496,9 @@ TEST_CASE("SetOutputConfiguration honoured: items, rates, precision and frame bi
   }
   // Per second: 500 packets, acc 250, gyr 100, quaternion 50 (about 2.1 s streamed).
   const double secs = static_cast<double>(pk.size()) / 500.0;
-  CHECK(count[xdi::acceleration | 0x5] == doctest::Approx(250 * secs).epsilon(0.01));
-  CHECK(count[xdi::rate_of_turn | 0x3] == doctest::Approx(100 * secs).epsilon(0.02));
-  CHECK(count[xdi::quaternion | 0x4] == doctest::Approx(50 * secs).epsilon(0.03));
+  CHECK(count[xdi::acceleration | 0x5] == doctest::Approx(250 * secs).epsilon(0.01).scale(0));
+  CHECK(count[xdi::rate_of_turn | 0x3] == doctest::Approx(100 * secs).epsilon(0.02).scale(0));
+  CHECK(count[xdi::quaternion | 0x4] == doctest::Approx(50 * secs).epsilon(0.03).scale(0));
   // Items keep the order of the output configuration.
   for (const auto& p : pk) {
     std::vector<std::uint16_t> order;
@@ -532,7 +532,7 @@ TEST_CASE("lower-rate DeltaQ/DeltaV compose the per-packet increments") {
     sum += p.gyr_radps->v[2] * 0.01;
     if (p.delta_q) {
       const Eigen::Quaterniond q(p.delta_q->v[0], p.delta_q->v[1], p.delta_q->v[2], p.delta_q->v[3]);
-      if (checked++ > 0) CHECK(2 * std::atan2(q.z(), q.w()) == doctest::Approx(sum).epsilon(1e-9));
+      if (checked++ > 0) CHECK(2 * std::atan2(q.z(), q.w()) == doctest::Approx(sum).epsilon(1e-9).scale(0));
       sum = 0;
     }
   }
@@ -569,7 +569,7 @@ TEST_CASE("Quaternion: aligned from gravity and field, then integrated; frames")
     const double t = static_cast<double>(*pk[i].sample_time_fine) * 1e-4;
     turned += TestSource::gyr(t - 0.005)[2] * 0.01 * 57.29577951308232;
   }
-  CHECK(pk.back().euler_deg->v[2] - pk[0].euler_deg->v[2] == doctest::Approx(turned).epsilon(2e-3));
+  CHECK(pk.back().euler_deg->v[2] - pk[0].euler_deg->v[2] == doctest::Approx(turned).epsilon(2e-3).scale(0));
   const auto& q = pk.back().quaternion->v;
   CHECK(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3] == doctest::Approx(1.0));
 }

@@ -149,6 +149,6 @@ TEST_CASE("ideal walks keep the ideal walker's stair thigh (no chain posture)") 
   REQUIRE(w.has_value());
   const ThighMedians up = thigh_medians(*w, StrideKind::stairs_up);
   const ThighMedians down = thigh_medians(*w, StrideKind::stairs_down);
-  CHECK(up.range_deg == doctest::Approx(58.0).epsilon(0.05));
-  CHECK(down.range_deg == doctest::Approx(34.0).epsilon(0.08));
+  CHECK(up.range_deg == doctest::Approx(58.0).epsilon(0.05).scale(0));
+  CHECK(down.range_deg == doctest::Approx(34.0).epsilon(0.08).scale(0));
 }

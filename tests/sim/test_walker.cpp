@@ -120,7 +120,7 @@ TEST_CASE("the foot is exactly still in its stance intervals, both IMUs at the s
     }
     // The point is under the body, between the feet.
     CHECK((g.foot_imu_m.head<2>() - g.position_m.head<2>()).norm() < 0.3);
-    CHECK(g.foot_imu_m.z() - g.position_m.z() == doctest::Approx(0.25 * 0.152 * w.user().height_m).epsilon(0.01));
+    CHECK(g.foot_imu_m.z() - g.position_m.z() == doctest::Approx(0.25 * 0.152 * w.user().height_m).epsilon(0.01).scale(0));
   }
 }
 
@@ -130,7 +130,7 @@ TEST_CASE("stance-to-stance displacement is the stride length") {
     const auto& a = w.stances()[static_cast<std::size_t>(s.index)];
     const auto& b = w.stances()[static_cast<std::size_t>(s.index) + 1];
     const Eigen::Vector3d d = b.foot_position_m - a.foot_position_m;
-    CHECK(d.head<2>().norm() == doctest::Approx(s.length_m).epsilon(1e-12));
+    CHECK(d.head<2>().norm() == doctest::Approx(s.length_m).epsilon(1e-12).scale(0));
     CHECK(s.start_ns == a.start_ns);
     CHECK(s.end_ns == b.start_ns);
     CHECK(s.toe_off_ns > a.end_ns);
@@ -175,8 +175,8 @@ TEST_CASE("stride length and thigh amplitude fit back to the user's a and b") {
         lo = std::min(lo, th);
         hi = std::max(hi, th);
       }
-      CHECK(w.thigh_pitch_rad(s.thigh_min_ns) / kDeg == doctest::Approx(s.thigh_min_deg).epsilon(1e-9));
-      CHECK(w.thigh_pitch_rad(s.thigh_max_ns) / kDeg == doctest::Approx(s.thigh_max_deg).epsilon(1e-9));
+      CHECK(w.thigh_pitch_rad(s.thigh_min_ns) / kDeg == doctest::Approx(s.thigh_min_deg).epsilon(1e-9).scale(0));
+      CHECK(w.thigh_pitch_rad(s.thigh_max_ns) / kDeg == doctest::Approx(s.thigh_max_deg).epsilon(1e-9).scale(0));
       CHECK(lo >= s.thigh_min_deg - 1e-6);  // monotone between the extremes: no overshoot
       CHECK(hi <= s.thigh_max_deg + 1e-6);
       CHECK(s.thigh_amplitude_deg == doctest::Approx(s.thigh_max_deg - s.thigh_min_deg));
@@ -293,7 +293,7 @@ TEST_CASE("stairs: one riser per step, larger thigh swing going up") {
     if (s.kind == StrideKind::stairs_up && std::abs(s.height_change_m - 0.35) < 1e-9) {
       ++up;
       up_amp += s.thigh_amplitude_deg;
-      CHECK(s.length_m == doctest::Approx(0.56).epsilon(1e-6));
+      CHECK(s.length_m == doctest::Approx(0.56).epsilon(1e-6).scale(0));
       CHECK_FALSE(s.model_valid);
     }
     if (s.kind == StrideKind::stairs_down && std::abs(s.height_change_m + 0.35) < 1e-9) ++down;
@@ -476,7 +476,7 @@ TEST_CASE("corridor: repeated visits of a point are at the same true position") 
     }
   }
   CHECK((w.gt_points()[0].position_m - w.gt_points()[1].position_m).head<2>().norm() ==
-        doctest::Approx(std::hypot(35.0, 1.2)).epsilon(1e-9));
+        doctest::Approx(std::hypot(35.0, 1.2)).epsilon(1e-9).scale(0));
   CHECK(w.gt_points()[2].visit == 1);
   // Standing start of at least 10 s: both IMUs exactly still.
   for (std::int64_t t = 0; t < 10'000'000'000; t += 500'000'000) {

@@ -418,7 +418,7 @@ TEST_CASE("sim server: a bus on one pipe; stop request; EOF ends the server") {
   CHECK(host.packets.size() >= 200);
   std::size_t ones = 0;
   for (auto b : host.packet_bids) ones += b == 1;
-  CHECK(ones * 2 == doctest::Approx(static_cast<double>(host.packet_bids.size())).epsilon(0.02));
+  CHECK(ones * 2 == doctest::Approx(static_cast<double>(host.packet_bids.size())).epsilon(0.02).scale(0));
   // Stop from another thread (the same call a signal handler makes).
   server.request_stop();
   th.join();
