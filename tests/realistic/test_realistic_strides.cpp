@@ -41,7 +41,7 @@ app::AnalysisOptions with_hybrid(int user) {
 }
 
 // Issue 15: hybrid with the user's slope walks within 2 % of the true distance. Measured
-// when written (corridor users 1–4: +0.6/+1.2/+1.7/+1.5 %; building user 3: +0.2 %); before
+// (corridor users 1–4: +1.3/+1.3/+1.6/+1.4 %; building user 3: +0.4 %); before
 // the cycles walked until the offset was learned took it and a bout's lead-off stride
 // became a step (pocket/start_stride.hpp), +7.1/+4.8/+7.5/+8.8 % and +2.0 %.
 void check_hybrid_distance(const test::RealisticRun& r) {
