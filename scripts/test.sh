@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The project's test command: installs missing packages, builds and runs every test
 # twice — a warnings-as-errors g++ build, then a clang build under AddressSanitizer
-# and UndefinedBehaviorSanitizer that also builds the libFuzzer targets — and exits
+# and UndefinedBehaviorSanitizer that also builds the libFuzzer targets (all but the
+# realistic-walk accuracy tests) — and exits
 # non-zero on any failure. Prints how long each phase took.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -46,7 +47,11 @@ export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 ./scripts/build.sh build/asan -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-gline-tables-only -O1" -DCMAKE_CXX_COMPILER=clang++ \
   -DSTEPCAL_WERROR=ON -DSTEPCAL_SANITIZE=ON -DSTEPCAL_FUZZ=ON -DSTEPCAL_BUILD_BENCH=OFF
 end_phase "clang+sanitizer build"
-ctest --test-dir build/asan --output-on-failure -j"$jobs"
+# The realistic walks (label realistic) assert accuracy figures, which the g++ run above
+# checks on the whole matrix; their code paths run under the sanitizers in the unit, cli
+# and hil tests too. Left out here they save minutes of the 15-minute budget (run them with
+# `ctest --test-dir build/asan -L realistic`).
+ctest --test-dir build/asan --output-on-failure -j"$jobs" -LE realistic
 end_phase "clang+sanitizer tests"
 
 echo "== all tests passed"
