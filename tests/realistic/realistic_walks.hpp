@@ -115,15 +115,17 @@ inline RealisticRun run_realistic(const sim::Route& route, int user, const sim::
 
 // What a good stored calibration holds for a user: the slope of the straight strides'
 // true line on the user's typical calibration walk (sim::straight_strides; the strides a
-// calibration keeps). The slope hybrid is given.
+// calibration keeps). The slope hybrid is given. Simulated once per user and process.
 inline double user_slope_m_per_deg(int user) {
+  static std::map<int, double> known;
+  if (const auto it = known.find(user); it != known.end()) return it->second;
   auto realism = sim::realism_profile("typical");
   if (!realism) throw std::runtime_error(realism.error().message);
   auto route = sim::builtin_route("calibration");
   if (!route) throw std::runtime_error(route.error().message);
   const auto rec = app::simulate_recording(*route, user, realistic_seed("calibration", user), *realism);
   if (!rec) throw std::runtime_error(rec.error());
-  return sim::fit_strides(sim::straight_strides(rec->strides), "straight").slope_m_per_deg;
+  return known[user] = sim::fit_strides(sim::straight_strides(rec->strides), "straight").slope_m_per_deg;
 }
 
 }  // namespace stepcal::test

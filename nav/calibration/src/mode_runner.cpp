@@ -109,15 +109,9 @@ NavResult<ModeRun> run_mode(const RecordedWalk& walk, CalibratorOptions o, std::
   if (uses_foot) {
     // Hybrid uses the foot sensor only until its offset converged (then it may be taken
     // off): the lead-offs it measured until then.
-    std::int64_t until_ns = std::numeric_limits<std::int64_t>::max();
-    if (o.mode == Mode::hybrid && !o.convergence.keep_running) {
-      for (const CalibrationEvent& e : run.events) {
-        if (const auto* c = std::get_if<OffsetConverged>(&e)) {
-          until_ns = c->t_ns;
-          break;
-        }
-      }
-    }
+    const bool frozen = o.mode == Mode::hybrid && !o.convergence.keep_running;
+    const std::int64_t until_ns =
+        frozen ? run.result.converged_ns.value_or(std::numeric_limits<std::int64_t>::max()) : std::numeric_limits<std::int64_t>::max();
     const LeadOffFactor f = lead_off_factor(walk.cycles, run.samples, model_for, run.start, until_ns);
     if (f.n > 0) run.start.steps = f.steps;
     run.lead_offs_measured = f.n;
