@@ -320,7 +320,6 @@ void PocketIns::Impl::finalize_pending(std::optional<std::int64_t> end_ns, bool 
   if (!pending_) return;
   GaitCycle c = *pending_;
   pending_.reset();
-  c.last_of_bout = !next_follows;
   if (end_ns) {
     if (auto r = vert_.rise_m(c.t_min_ns, *end_ns)) c.rise_m = *r;
     if (auto r = vert_.rise_m(c.t_min_ns, c.t_max_ns)) c.swing_rise_m = *r;
@@ -405,6 +404,7 @@ void PocketIns::Impl::release_held() {
 // A stop or a break ends the walking bout: a waiting stair look-alike is level walking,
 // the next flight must confirm itself again, and the levelling span starts afresh.
 void PocketIns::Impl::end_bout(std::optional<std::int64_t> end_ns) {
+  if (pending_) pending_->last_of_bout = true;
   finalize_pending(end_ns, false);
   prev_activity_ = Activity::unknown;
   release_held();
@@ -700,6 +700,7 @@ NavResult<void> PocketIns::Impl::push(const ImuSample& s) {
 void PocketIns::Impl::finish() {
   if (!mounted_ && mount_.settle() == MountingEstimator::Change::initial) on_mounting(last_ns_, MountingEstimator::Change::initial);
   if (auto run = still_.flush()) on_still_end(*run);
+  if (pending_) pending_->last_of_bout = true;  // the walk ends with it
   finalize_pending(last_ns_, false);
   release_held();
 }

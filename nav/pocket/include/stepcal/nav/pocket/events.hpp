@@ -44,7 +44,7 @@ struct GaitCycle {
   int index = 0;                // 0, 1, ... over the walk
   int bout = 0;                 // walking bouts are separated by stops and breaks
   bool first_of_bout = false;
-  bool last_of_bout = false;    // a stop or a break followed it, not another cycle (the stride into standing)
+  bool last_of_bout = false;    // a stop, a break or the end of the data followed it (the stride into standing); not a mounting shift
   std::int64_t t_min_ns = 0;    // the minimum (interpolated between samples)
   std::int64_t t_max_ns = 0;    // the maximum
   std::int64_t t_ns = 0;        // when the maximum was confirmed (the event's time)
